@@ -1,0 +1,30 @@
+# One escape-energy run. Compose with: python -m sfx.run scenario=ellipses estimator=optimal ...
+defaults:
+  - config_schema
+  - scenario: ellipses
+  - estimator: optimal
+  - planner: bitstar
+  - profile: quick
+  - override hydra/launcher: joblib
+  - _self_
+
+seed: 0
+frame: 0
+store: results   # result store, relative to the directory the command runs in
+force: false     # true: recompute even if the store holds this config
+
+budget:
+  time_s: 10.0
+  iterations: null
+  trace_interval_s: 0.05
+
+hydra:
+  run:
+    dir: outputs/${scenario.name}/${estimator.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    chdir: false
+  launcher:
+    n_jobs: 2

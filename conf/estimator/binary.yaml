@@ -1,0 +1,9 @@
+# Binary search (Algo. 2); its e- is a probabilistic lower bound.
+defaults:
+  - binary_schema
+  - _self_
+name: binary
+planner: rrt            # rrt | rrtconnect: the feasibility planner of each search
+iteration_time_s: 1.0
+e_eps: null
+e_max: null

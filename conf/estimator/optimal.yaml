@@ -1,0 +1,6 @@
+# Energy-biased optimal search (Eq. 6); gamma > 0: hybrid cost c_e + gamma c_l (appendix).
+defaults:
+  - optimal_schema
+  - _self_
+name: optimal
+gamma: 0.0

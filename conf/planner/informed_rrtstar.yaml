@@ -1,0 +1,4 @@
+defaults:
+  - planner_schema
+  - _self_
+name: informed_rrtstar

@@ -1,0 +1,37 @@
+"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``reproduce``, ``notebooks``."""
+
+from __future__ import annotations
+
+import nox
+
+nox.options.sessions = ["tests"]
+nox.options.reuse_existing_virtualenvs = True
+
+PYTHON = "3.11"
+
+
+@nox.session(python=PYTHON)
+def tests(session: nox.Session) -> None:
+    """The default test run (slow cases excluded); pass pytest arguments after --."""
+    session.install("-e", ".[test]")
+    session.run("pytest", "-m", "not slow", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def lint(session: nox.Session) -> None:
+    session.install("ruff>=0.5")
+    session.run("ruff", "check", "sfx", "tests", "notebooks", "noxfile.py")
+
+
+@nox.session(python=PYTHON)
+def reproduce(session: nox.Session) -> None:
+    """Regenerate reports/ (profile quick; ``nox -s reproduce -- --profile paper``)."""
+    session.install("-e", ".")
+    session.run("python", "-m", "sfx.reproduce", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def notebooks(session: nox.Session) -> None:
+    """Execute every notebook at the smoke profile (what the notebook tests do)."""
+    session.install("-e", ".[test]")
+    session.run("pytest", "tests/test_notebooks.py", *session.posargs)

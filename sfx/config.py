@@ -1,0 +1,180 @@
+"""Typed configuration: the schema of every YAML file under ``conf/``.
+
+Each dataclass is registered in Hydra's ConfigStore as the schema of its YAML, so a
+misspelled key fails at load with the key's name, and an unknown scenario, estimator or
+planner fails with Hydra's list of available options. Library code receives these
+objects (``OmegaConf.to_object``), never a ``DictConfig``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+# ----------------------------------------------------------------------------- scenarios
+
+
+@dataclass
+class EllipsesScenario:
+    """The 2D benchmark of the appendix (point mass among ellipses, E = m g y).
+
+    Attributes
+    ----------
+    instance : ``fixed`` (the instance of figure app-varying-gammas, escape energy
+        0.85 J), ``random`` (drawn from ``instance_seed``), or ``given`` (``ellipses``).
+    ellipses : rows ``[cx, cy, rx, ry]`` in metres; setting it implies ``given``.
+    mass : kg; ``g`` : m/s^2 (``m g = 1`` in the paper).
+    resolution : certificate step in metres (null: a quarter of the thinnest ellipse);
+        edges are tested exactly.
+    """
+
+    name: str = "ellipses"
+    instance: str = "fixed"
+    instance_seed: int = 0
+    ellipses: list[list[float]] | None = None
+    mass: float = 1.0
+    g: float = 1.0
+    resolution: float | None = None
+
+
+# ----------------------------------------------------------------------------- estimators
+
+
+@dataclass
+class OptimalEstimator:
+    """Energy-biased optimal search (Eq. 6); ``gamma`` > 0 gives the hybrid cost."""
+
+    name: str = "optimal"
+    gamma: float = 0.0
+
+
+@dataclass
+class ConservativeEstimator:
+    """Algo. 1; ``iteration_time_s`` is each RRT search's budget (s).
+
+    ``planner`` is the feasibility planner of each search (``rrt`` as in the paper, or
+    ``rrtconnect``); the top-level ``planner`` group configures the optimal estimator.
+    """
+
+    name: str = "conservative"
+    planner: str = "rrt"
+    iteration_time_s: float = 1.0
+
+
+@dataclass
+class BinaryEstimator:
+    """Algo. 2; ``e_eps`` and ``e_max`` in J (null: automatic)."""
+
+    name: str = "binary"
+    planner: str = "rrt"
+    iteration_time_s: float = 1.0
+    e_eps: float | None = None
+    e_max: float | None = None
+
+
+@dataclass
+class GridEstimator:
+    """Exact bottleneck search on ``cells``^d cells (point masses, d <= 3)."""
+
+    name: str = "grid"
+    cells: int = 800
+
+
+# ----------------------------------------------------------------------------- the rest
+
+
+@dataclass
+class PlannerConfig:
+    """OMPL planner and its typed settings (null keeps OMPL's default)."""
+
+    name: str = "bitstar"
+    samples_per_batch: int | None = None
+    rewire_factor: float | None = None
+    range: float | None = None
+    goal_bias: float | None = None
+    num_samples: int | None = None
+    use_k_nearest: bool | None = None
+    goal_samples: int = 50
+
+
+@dataclass
+class BudgetConfig:
+    """Per-run budget: wall time (s), optional iteration cap, trace spacing (s)."""
+
+    time_s: float = 10.0
+    iterations: int | None = None
+    trace_interval_s: float = 0.05
+
+
+@dataclass
+class ProfileConfig:
+    """Budget profile of the studies: runs per point and their seeds, time per run."""
+
+    name: str = "quick"
+    time_s: float = 10.0
+    seeds: int = 8
+    instances: int = 4
+
+
+@dataclass
+class Config:
+    """One run: scenario x frame x estimator x planner x budget x seed."""
+
+    scenario: Any = MISSING
+    estimator: Any = MISSING
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    budget: BudgetConfig = field(default_factory=BudgetConfig)
+    profile: ProfileConfig = field(default_factory=ProfileConfig)
+    seed: int = 0
+    frame: int = 0
+    store: str = "results"
+    force: bool = False
+
+
+SCENARIOS: dict[str, type] = {"ellipses": EllipsesScenario}
+ESTIMATOR_CONFIGS: dict[str, type] = {
+    "optimal": OptimalEstimator,
+    "conservative": ConservativeEstimator,
+    "binary": BinaryEstimator,
+    "grid": GridEstimator,
+}
+
+
+def register_configs() -> None:
+    """Register every schema in Hydra's ConfigStore (idempotent)."""
+    cs = ConfigStore.instance()
+    cs.store(name="config_schema", node=Config)
+    for name, node in SCENARIOS.items():
+        cs.store(group="scenario", name=f"{name}_schema", node=node)
+    for name, node in ESTIMATOR_CONFIGS.items():
+        cs.store(group="estimator", name=f"{name}_schema", node=node)
+    cs.store(group="planner", name="planner_schema", node=PlannerConfig)
+    cs.store(group="profile", name="profile_schema", node=ProfileConfig)
+
+
+register_configs()
+
+
+def conf_dir() -> str:
+    """Absolute path of the repository's ``conf/`` folder."""
+    from pathlib import Path
+
+    return str(Path(__file__).resolve().parent.parent / "conf")
+
+
+def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Compose ``conf/config.yaml`` with command-line style overrides into a typed Config.
+
+    The same overrides give the same config (and the same store key) as
+    ``python -m sfx.run <overrides>``.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from omegaconf import OmegaConf
+
+    with initialize_config_dir(version_base="1.3", config_dir=conf_dir()):
+        dcfg = hydra_compose(config_name="config", overrides=list(overrides))
+    return OmegaConf.to_object(dcfg)  # type: ignore[return-value]

@@ -1,0 +1,120 @@
+"""Shared pieces of the estimators: budgets, certification, the registry."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sfx.errors import InvalidBudget, UnknownName
+from sfx.planning import Counters, path_length
+from sfx.problem import EscapeProblem
+from sfx.result import EscapeResult
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Compute budget of one run.
+
+    Attributes
+    ----------
+    time_s : wall-time budget, seconds (> 0).
+    iterations : optional planner-iteration budget; with a fixed seed it makes a run
+        deterministic whatever the machine's speed.
+    trace_interval_s : spacing of anytime-trace samples, seconds.
+    """
+
+    time_s: float = 10.0
+    iterations: int | None = None
+    trace_interval_s: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.time_s, int | float) and self.time_s > 0
+                and math.isfinite(self.time_s)):
+            raise InvalidBudget("budget.time_s", self.time_s, "a positive number of seconds")
+        if self.iterations is not None and not (
+            isinstance(self.iterations, int) and self.iterations > 0
+        ):
+            raise InvalidBudget("budget.iterations", self.iterations, "a positive integer or null")
+        if not self.trace_interval_s > 0:
+            raise InvalidBudget(
+                "budget.trace_interval_s", self.trace_interval_s, "a positive number of seconds"
+            )
+
+
+def certified_result(
+    problem: EscapeProblem,
+    path: np.ndarray | None,
+    *,
+    estimator: str,
+    planner: str | None,
+    seed: int,
+    counters: Counters,
+    wall_time_s: float,
+    trace: list,
+    iterations: int = 0,
+    planner_cost: float = math.inf,
+    gamma: float = 0.0,
+    lower_bound: float | None = None,
+    lower_bound_kind: str | None = None,
+    scenario: str = "",
+    frame: int = 0,
+) -> EscapeResult:
+    """Certify ``path`` (Eq. 4, dense re-check) and pack an :class:`EscapeResult`."""
+    energy, certified, note, length, hybrid = math.inf, False, "no path found", None, None
+    n_cert = 0
+    if path is not None:
+        cert = problem.certify(path)
+        n_cert = cert.n_checks
+        certified, note = cert.valid, cert.failure
+        if cert.valid:
+            energy = cert.cost
+            length = path_length(path)
+            hybrid = energy + gamma * length
+    return EscapeResult(
+        scenario=scenario or problem.name,
+        frame=frame,
+        estimator=estimator,
+        planner=planner,
+        seed=seed,
+        escape_energy=energy,
+        certified=certified,
+        e_start=problem.e_start,
+        lower_bound=lower_bound,
+        lower_bound_kind=lower_bound_kind,
+        planner_cost=planner_cost,
+        gamma=gamma,
+        path_length=length,
+        hybrid_cost=hybrid,
+        wall_time_s=wall_time_s,
+        iterations=iterations,
+        n_validity_checks=counters.validity_checks + n_cert,
+        n_motion_checks=counters.motion_checks,
+        n_edges=counters.motion_costs,
+        trace=trace,
+        path=path if certified else None,
+        certificate_note=note,
+    )
+
+
+EstimatorFn = Callable[..., EscapeResult]
+ESTIMATORS: dict[str, EstimatorFn] = {}
+
+
+def register(name: str) -> Callable[[EstimatorFn], EstimatorFn]:
+    def deco(fn: EstimatorFn) -> EstimatorFn:
+        ESTIMATORS[name] = fn
+        return fn
+
+    return deco
+
+
+def estimate(name: str, problem: EscapeProblem, **kwargs) -> EscapeResult:
+    """Run estimator ``name`` on ``problem``; unknown names list the valid ones."""
+    from sfx.estimators import grid, optimal, sublevel  # noqa: F401 (registration)
+
+    if name not in ESTIMATORS:
+        raise UnknownName("estimator", name, ESTIMATORS)
+    return ESTIMATORS[name](problem, **kwargs)

@@ -1,0 +1,80 @@
+"""Regenerate the reports: ``python -m sfx.reproduce --profile quick`` (``nox -s reproduce``).
+
+Runs every study notebook with papermill into ``reports/`` (runs already in the result
+store are reused, so a second run recomputes nothing) and writes ``reports/index.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import time
+from pathlib import Path
+
+from sfx.reports import REPO, execute_notebook, write_index
+
+log = logging.getLogger(__name__)
+
+NOTEBOOKS = {
+    "gamma": "The hybrid cost and gamma (appendix)",
+}
+
+
+def _gamma_section(reports: Path, wall: float) -> str:
+    d = reports / "gamma"
+    s = json.loads((d / "summary.json").read_text())
+    table = (d / "tab-gamma.md").read_text()
+    return "\n".join([
+        f"Profile `{s['profile']}`: {s['time_s']} s per run, instances {s['instances']}, "
+        f"seeds {s['seeds']} ({s['runs_per_gamma']} runs per gamma); notebook wall time "
+        f"{wall:.0f} s. All paths certified: {s['all_certified']}.",
+        "", "### Table tab-gamma (ours beside the paper's)", "", table,
+        "### Figure app-gamma", "", "![app-gamma](gamma/app-gamma.png)", "",
+        "### Figure app-varying-gammas", "", "![app-varying-gammas](gamma/app-varying-gammas.png)",
+        "", "### Figure app-varying-obstacles", "",
+        "![app-varying-obstacles](gamma/app-varying-obstacles.png)",
+        "", "Executed notebook: [gamma.ipynb](gamma.ipynb)",
+    ])
+
+
+SECTIONS = {"gamma": _gamma_section}
+
+
+def reproduce(profile: str = "quick", reports: str | Path = "reports", store: str = "results",
+              only: list[str] | None = None, n_jobs: int = 2) -> Path:
+    reports = Path(reports)
+    if not reports.is_absolute():
+        reports = REPO / reports
+    if not Path(store).is_absolute():
+        store = str(REPO / store)
+    sections = []
+    for name, title in NOTEBOOKS.items():
+        if only and name not in only:
+            continue
+        t0 = time.perf_counter()
+        log.info("executing notebooks/%s.py (profile %s)", name, profile)
+        execute_notebook(name, {"profile": profile, "store": store,
+                                "out_dir": str(reports / name), "n_jobs": n_jobs,
+                                "progress": False}, reports)
+        wall = time.perf_counter() - t0
+        log.info("%s done in %.0f s", name, wall)
+        sections.append((title, SECTIONS[name](reports, wall)))
+    return write_index(reports, sections, profile)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--profile", default="quick", choices=["smoke", "quick", "paper"])
+    ap.add_argument("--reports", default="reports")
+    ap.add_argument("--store", default="results")
+    ap.add_argument("--only", nargs="*")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
+    path = reproduce(a.profile, a.reports, a.store, a.only, a.jobs)
+    log.info("wrote %s", path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,170 @@
+"""The 2D benchmark of the appendix: a point mass among axis-aligned ellipses.
+
+Unit box ``[0, 1]^2``, gravity along ``-y``, ``m g = 1`` (so E = y), start (0, 0), goal at
+(1, 0). Collision tests are exact and analytic: a point is in collision when it lies
+strictly inside an ellipse, and a straight edge when it passes strictly inside one (the
+closure of the free space is free, as in Sec. III).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from sfx.errors import InvalidConfig
+from sfx.models import PointMass
+from sfx.problem import EscapeProblem, GoalRegion
+
+FIXED_INSTANCE: tuple[tuple[float, float, float, float], ...] = (
+    (0.2, 0.0, 0.05, 0.6),
+    (0.5, 0.6, 0.05, 0.3),
+    (0.85, 0.25, 0.05, 0.6),
+)
+"""The fixed instance of figure ``app-varying-gammas``: rows ``(cx, cy, rx, ry)``."""
+
+FIXED_INSTANCE_ESCAPE_ENERGY = 0.85
+"""Its exact escape energy: the top of the third ellipse (y = 0.25 + 0.6), J."""
+
+START = (0.0, 0.0)
+GOAL = (1.0, 0.0)
+GOAL_SIZE = 0.02
+"""Width of the goal segment ``[1 - GOAL_SIZE, 1] x {0}`` on the floor at (1, 0), m."""
+
+
+def check_ellipses(ellipses: object, field: str = "scenario.ellipses") -> np.ndarray:
+    """Validate ``[[cx, cy, rx, ry], ...]`` and return it as an (n, 4) array."""
+    try:
+        arr = np.asarray(ellipses, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidConfig(field, ellipses, "a list of [cx, cy, rx, ry] rows of numbers") from None
+    if arr.ndim != 2 or arr.shape[1] != 4 or len(arr) == 0:
+        raise InvalidConfig(field, ellipses, "a non-empty list of [cx, cy, rx, ry] rows")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidConfig(field, ellipses, "finite numbers only")
+    bad = np.flatnonzero(np.any(arr[:, 2:] <= 0, axis=1))
+    if len(bad):
+        i = int(bad[0])
+        raise InvalidConfig(
+            f"{field}[{i}]", arr[i].tolist(), "semi-axes rx, ry (3rd and 4th numbers) must be > 0"
+        )
+    return arr
+
+
+class EllipseWorld:
+    """Exact collision tests of a point against axis-aligned ellipses."""
+
+    def __init__(self, ellipses: Sequence[Sequence[float]] | np.ndarray) -> None:
+        e = check_ellipses(ellipses)
+        self.ellipses = e
+        self._c = e[:, :2]
+        self._inv_r = 1.0 / e[:, 2:]
+        self.n_queries = 0
+
+    @property
+    def min_feature(self) -> float:
+        return float(2.0 * self.ellipses[:, 2:].min())
+
+    def in_collision(self, x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        self.n_queries += len(x)
+        u = (x[:, None, :2] - self._c) * self._inv_r
+        return np.any(np.einsum("nkd,nkd->nk", u, u) < 1.0, axis=1)
+
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Exact: does the segment a-b avoid every ellipse interior?"""
+        self.n_queries += 1
+        return bool(self.segments_free(np.asarray(a)[None, :2], np.asarray(b)[None, :2])[0])
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Vectorised exact segment test for segment arrays a, b of shape (N, 2).
+
+        Only segments whose bounding box overlaps an ellipse's are tested against it.
+        """
+        a, b = np.asarray(a, float)[:, :2], np.asarray(b, float)[:, :2]
+        free = np.ones(len(a), bool)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        for c, inv in zip(self._c, self._inv_r, strict=True):
+            r = 1.0 / inv
+            cand = np.flatnonzero(np.all((hi > c - r) & (lo < c + r), axis=1) & free)
+            if len(cand) == 0:
+                continue
+            p = (a[cand] - c) * inv
+            d = (b[cand] - a[cand]) * inv
+            dd = np.einsum("nd,nd->n", d, d)
+            safe = np.where(dd > 0, dd, 1.0)
+            t = np.clip(np.where(dd > 0, -np.einsum("nd,nd->n", p, d) / safe, 0.0), 0.0, 1.0)
+            m = p + t[:, None] * d
+            free[cand[np.einsum("nd,nd->n", m, m) < 1.0]] = False
+        return free
+
+    def boxes_blocked(self, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+        """True where an axis-aligned box lies wholly in an ellipse's interior.
+
+        Ellipses are convex, so a box is inside iff its four corners are.
+        """
+        corners = [
+            np.stack([low[:, 0], low[:, 1]], 1),
+            np.stack([high[:, 0], low[:, 1]], 1),
+            np.stack([low[:, 0], high[:, 1]], 1),
+            np.stack([high[:, 0], high[:, 1]], 1),
+        ]
+        inside = None
+        for c in corners:
+            u = (c[:, None, :] - self._c) * self._inv_r
+            ins = np.einsum("nkd,nkd->nk", u, u) < 1.0
+            inside = ins if inside is None else inside & ins
+        return np.any(inside, axis=1)
+
+    def close(self) -> None:
+        """Nothing to release; present for the world protocol."""
+
+
+def random_instance(seed: int, jitter: float = 1.0) -> np.ndarray:
+    """A random obstacle space like those of figure ``app-varying-obstacles``.
+
+    Three ellipses in the fixed instance's arrangement (a wall rising from the floor, a
+    hanging ellipse, a second wall), with centres and semi-axes drawn uniformly around it:
+    the same topology with "a limited level of randomness". Instances whose start or goal
+    is blocked are redrawn (deterministically from ``seed``).
+    """
+    rng = np.random.default_rng(seed)
+    base = np.asarray(FIXED_INSTANCE)
+    spread = jitter * np.array(
+        [[0.05, 0.05, 0.02, 0.1], [0.08, 0.1, 0.02, 0.08], [0.05, 0.05, 0.02, 0.1]]
+    )
+    for _ in range(1000):
+        e = base + rng.uniform(-1.0, 1.0, size=base.shape) * spread
+        world = EllipseWorld(e)
+        pts = np.array([START, GOAL, (1.0 - GOAL_SIZE, 0.0)])
+        tops = e[:, 1] + e[:, 3]
+        if not world.in_collision(pts).any() and np.all(tops < 0.97):
+            return e
+    raise RuntimeError(f"no admissible random ellipse instance for seed {seed}")  # pragma: no cover
+
+
+def make_problem(
+    ellipses: Sequence[Sequence[float]] | np.ndarray = FIXED_INSTANCE,
+    mass: float = 1.0,
+    g: float = 1.0,
+    resolution: float | None = None,
+    name: str = "ellipses",
+) -> EscapeProblem:
+    """The escape problem of an ellipse instance (start (0,0), goal (1,0))."""
+    world = EllipseWorld(ellipses)
+    if resolution is None:
+        # edges are tested exactly; the resolution only spaces the dense certificate
+        resolution = 0.25 * world.min_feature
+    return EscapeProblem(
+        model=PointMass(dim=2, mass=mass, g=g),
+        collision=world,
+        low=np.zeros(2),
+        high=np.ones(2),
+        start=np.asarray(START),
+        goal=GoalRegion(low=(GOAL[0] - GOAL_SIZE, GOAL[1]), high=GOAL),
+        resolution=resolution,
+        name=name,
+    )
+
+

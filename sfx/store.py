@@ -1,0 +1,112 @@
+"""Result store: one JSON file per run, keyed by a hash of its config.
+
+Each run is written to a temporary file in the store and renamed into place
+(``os.replace`` is atomic on POSIX), so concurrent writers (joblib processes, cluster
+jobs) cannot interleave and a run killed midway leaves no partial row: at most that run
+is lost, and a rerun finds everything that was stored and skips it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import tempfile
+from dataclasses import asdict, is_dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from sfx.result import EscapeResult
+
+log = logging.getLogger(__name__)
+
+STORE_VERSION = 1
+"""Bumped when a change of sfx invalidates stored results."""
+
+_NOT_HASHED = {"store", "force", "profile"}
+
+
+def config_dict(cfg: Any) -> dict[str, Any]:
+    """A plain dict of a config dataclass (or dict)."""
+    d = asdict(cfg) if is_dataclass(cfg) else dict(cfg)
+    return json.loads(json.dumps(d, default=str))
+
+
+def config_key(cfg: Any) -> str:
+    """Stable hash of everything in a run's config that can change its result."""
+    d = {k: v for k, v in config_dict(cfg).items() if k not in _NOT_HASHED}
+    d["_store_version"] = STORE_VERSION
+    blob = json.dumps(d, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class ResultStore:
+    """A directory of runs: ``<root>/<scenario>/<config hash>.json``."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+
+    def _path(self, key: str, scenario: str) -> Path:
+        return self.root / scenario / f"{key}.json"
+
+    def find(self, key: str) -> Path | None:
+        hits = list(self.root.glob(f"*/{key}.json")) if self.root.exists() else []
+        return hits[0] if hits else None
+
+    def get(self, key: str) -> EscapeResult | None:
+        p = self.find(key)
+        return EscapeResult.from_dict(json.loads(p.read_text())) if p else None
+
+    def put(self, result: EscapeResult) -> Path:
+        if not result.config_hash:
+            raise ValueError("EscapeResult.config_hash is empty: set it before storing")
+        p = self._path(result.config_hash, result.scenario or "unnamed")
+        write_atomic(p, result.to_json(with_path=True))
+        return p
+
+    def results(self) -> list[EscapeResult]:
+        return [
+            EscapeResult.from_dict(json.loads(p.read_text()))
+            for p in sorted(self.root.glob("*/*.json"))
+        ]
+
+    def load(self) -> pd.DataFrame:
+        """One row per stored run; config fields flattened as ``cfg.<path>`` columns."""
+        rows = []
+        for p in sorted(self.root.glob("*/*.json")) if self.root.exists() else []:
+            d = json.loads(p.read_text())
+            cfg = d.pop("config", {}) or {}
+            d.pop("path", None)
+            d.pop("trace", None)
+            row = dict(d)
+            row.update({f"cfg.{k}": v for k, v in pd.json_normalize(cfg).iloc[0].items()}
+                       if cfg else {})
+            rows.append(row)
+        df = pd.DataFrame(rows)
+        for col in ("escape_energy", "planner_cost", "lower_bound"):
+            if col in df:
+                df[col] = pd.to_numeric(df[col].replace({"inf": float("inf")}), errors="coerce")
+        return df
+
+
+def load(root: str | Path) -> pd.DataFrame:
+    """Load a result store as a DataFrame (see :meth:`ResultStore.load`)."""
+    return ResultStore(root).load()

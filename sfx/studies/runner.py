@@ -1,0 +1,54 @@
+"""Run many configs through the result store, in parallel processes, resumably."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+
+from joblib import Parallel, delayed
+from tqdm.auto import tqdm
+
+from sfx.config import Config, compose
+from sfx.result import EscapeResult
+from sfx.store import ResultStore, config_key
+
+log = logging.getLogger(__name__)
+
+
+def _run_one(cfg: Config) -> EscapeResult:
+    from sfx.run import run
+
+    return run(cfg)
+
+
+def run_many(
+    overrides: Sequence[Sequence[str]],
+    *,
+    n_jobs: int = 2,
+    progress: bool = True,
+    desc: str = "runs",
+) -> list[EscapeResult]:
+    """Compose and run every override list; runs already in their store are not redone.
+
+    Results come back in the order of ``overrides``. Processes, not threads: OMPL's
+    bindings never release the GIL.
+    """
+    cfgs = [compose(list(o)) for o in overrides]
+    results: list[EscapeResult | None] = [None] * len(cfgs)
+    todo = []
+    for i, cfg in enumerate(cfgs):
+        hit = ResultStore(cfg.store).get(config_key(cfg)) if cfg.store and not cfg.force else None
+        if hit is not None:
+            results[i] = hit
+        else:
+            todo.append(i)
+    log.info("%d of %d runs stored already; running %d", len(cfgs) - len(todo), len(cfgs),
+             len(todo))
+    if todo:
+        gen = Parallel(n_jobs=n_jobs, return_as="generator")(
+            delayed(_run_one)(cfgs[i]) for i in todo
+        )
+        for i, res in zip(todo, tqdm(gen, total=len(todo), desc=desc, disable=not progress),
+                          strict=True):
+            results[i] = res
+    return results  # type: ignore[return-value]
