@@ -26,5 +26,8 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   job:
     chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [store, force]
   launcher:
     n_jobs: 2

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sfx.geometry import Shape, bounding_radius
+from sfx.kernels import band_energy
 
 G = 9.81
 """Standard gravity used by the 3D scenarios, m/s^2."""
@@ -377,9 +378,19 @@ class Band:
         if not self.closed and (self.fixed_start is None or self.fixed_end is None):
             raise ValueError("Band.fixed_start/fixed_end = None: an open band needs both")
         for name in ("stiffness", "rest_lengths"):
-            v = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (self.n_springs,))
+            try:
+                v = np.broadcast_to(np.asarray(getattr(self, name), dtype=float),
+                                    (self.n_springs,))
+            except ValueError:
+                raise ValueError(
+                    f"Band.{name} = {getattr(self, name)!r}: one value or {self.n_springs}"
+                ) from None
             if np.any(v < 0) or not np.all(np.isfinite(v)):
                 raise ValueError(f"Band.{name} = {getattr(self, name)!r}: must be finite, >= 0")
+            # cached arrays for the hot path (the dataclass is frozen)
+            object.__setattr__(self, "_k" if name == "stiffness" else "_rest", v.copy())
+        if not self.closed:
+            object.__setattr__(self, "_ends", np.array([self.fixed_start, self.fixed_end], float))
 
     @property
     def n_springs(self) -> int:
@@ -403,30 +414,37 @@ class Band:
 
     @property
     def k(self) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.stiffness, dtype=float), (self.n_springs,))
+        return self._k
 
     @property
     def rest(self) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.rest_lengths, dtype=float), (self.n_springs,))
+        return self._rest
 
     def points(self, x: np.ndarray) -> np.ndarray:
         """All key points in chain order, fixed end points included: (..., m, 3)."""
-        p = np.asarray(x, dtype=float).reshape(*np.shape(x)[:-1], self.n_points, 3)
+        x = np.asarray(x, dtype=float)
+        p = x.reshape(*x.shape[:-1], self.n_points, 3)
         if self.closed:
             return p
-        shape = (*p.shape[:-2], 1, 3)
-        fs = np.broadcast_to(np.asarray(self.fixed_start, dtype=float), shape)
-        fe = np.broadcast_to(np.asarray(self.fixed_end, dtype=float), shape)
-        return np.concatenate([fs, p, fe], axis=-2)
+        if p.ndim == 2:
+            return np.concatenate([self._ends[:1], p, self._ends[1:]])
+        out = np.empty((*p.shape[:-2], self.n_points + 2, 3))
+        out[..., 0, :] = self._ends[0]
+        out[..., 1:-1, :] = p
+        out[..., -1, :] = self._ends[1]
+        return out
 
     def spring_lengths(self, x: np.ndarray) -> np.ndarray:
         p = self.points(x)
-        d = np.roll(p, 1, axis=-2) - p if self.closed else np.diff(p, axis=-2)
-        return np.linalg.norm(d, axis=-1)
+        d = np.roll(p, 1, axis=-2) - p if self.closed else p[..., 1:, :] - p[..., :-1, :]
+        return np.sqrt(np.einsum("...i,...i->...", d, d))
 
     def energy(self, x: np.ndarray) -> np.ndarray:
-        stretch = np.maximum(self.spring_lengths(x) - self.rest, 0.0)
-        return 0.5 * np.sum(self.k * stretch * stretch, axis=-1)
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:  # the planners' hot path: one configuration, compiled
+            return band_energy(self.points(x), self.closed, self._k, self._rest)
+        stretch = np.maximum(self.spring_lengths(x) - self._rest, 0.0)
+        return 0.5 * (stretch * stretch) @ self._k
 
     def interpolate(self, a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)[:, None]

@@ -217,7 +217,7 @@ class ValidityChecker(ob.StateValidityChecker):
 
     def isValid(self, s) -> bool:  # noqa: N802 (OMPL's name)
         self.counters.validity_checks += 1
-        return bool(self.problem.valid(self.io.read(s), self.energy_limit)[0])
+        return self.problem.valid_one(self.io.read(s), self.energy_limit)
 
 
 class MotionValidator(ob.MotionValidator):
@@ -415,8 +415,11 @@ def plan(
     trace: list[tuple[float, int, float]] = []
     has_best = hasattr(pl, "bestCost") and obj is not None
     state = {"n": 0, "next": 0.0, "best": math.inf}
+    kept: dict[str, object] = {"path": None, "cost": math.inf}
     t0 = time.perf_counter()
     deadline = t0 + time_s
+    # with an iteration budget, sample the trace by iterations so runs are deterministic
+    every = None if iterations is None else max(1, iterations // 200)
 
     def best_now() -> float:
         if has_best:
@@ -425,33 +428,62 @@ def plan(
             return _path_cost(problem, _read_path(pdef, io), gamma)
         return math.inf
 
-    def record(now: float) -> None:
+    def keep_certified() -> None:
+        """Keep the best path that passes the dense certificate (a later, better path
+        that grazes an obstacle between checked states must not lose it)."""
+        path = _read_path(pdef, io)
+        cert = problem.certify(path)
+        if cert.valid:
+            cost = cert.cost + gamma * path_length(path)
+            if cost < kept["cost"]:
+                kept["path"], kept["cost"] = path, cost
+
+    def record(now: float) -> bool:
+        """Trace the best cost; True when it improved."""
         b = best_now()
         if b < state["best"] or not trace:
+            improved = b < state["best"]
             state["best"] = b
             trace.append((now - t0, state["n"], b))
-            if prune_sublevel and math.isfinite(b):
+            if improved and prune_sublevel:
                 vc.energy_limit = mv.energy_limit = min(energy_limit, b)
+            return improved
+        return False
 
     def ptc_fn() -> bool:
         state["n"] += 1
         now = time.perf_counter()
-        if now >= state["next"]:
+        if (iterations is not None and state["n"] >= iterations) or now >= deadline:
+            state["done"] = True
+            return True
+        if objective == "feasible":
+            return False
+        due = now >= state["next"] if every is None else state["n"] % every == 0
+        if due:
             state["next"] = now + trace_interval_s
-            record(now)
-            if stop is not None and stop(state["best"]):
+            if record(now):
+                # hand back to the loop below, which certifies the new path
+                if stop is not None and stop(state["best"]):
+                    state["done"] = True
                 return True
-        if iterations is not None and state["n"] >= iterations:
-            return True
-        if objective == "feasible" and pdef.hasExactSolution():
-            return True
-        return now >= deadline
+        return False
 
-    ptc = ob.PlannerTerminationCondition(ptc_fn)
-    pl.solve(ptc)
+    state["done"] = False
+    while not state["done"]:
+        pl.solve(ob.PlannerTerminationCondition(ptc_fn))
+        if objective == "feasible":
+            break
+        if pdef.hasExactSolution():
+            keep_certified()
     now = time.perf_counter()
     record(now)
-    path = _read_path(pdef, io) if pdef.hasExactSolution() else None
+    if objective == "energy" and pdef.hasExactSolution():
+        keep_certified()
+    path = None
+    if pdef.hasExactSolution():
+        path = _read_path(pdef, io) if objective == "feasible" else kept["path"]
+        if path is None:  # nothing certified: hand the final path over, it will fail
+            path = _read_path(pdef, io)
     cost = state["best"] if path is not None else math.inf
     if path is not None and not math.isfinite(cost):
         cost = _path_cost(problem, path, gamma)

@@ -174,6 +174,15 @@ class EscapeProblem:
         v = np.asarray(x)[..., self.model.bounded_indices]
         return np.all((v >= self.low) & (v <= self.high), axis=-1)
 
+    def valid_one(self, x: np.ndarray, energy_limit: float = math.inf) -> bool:
+        """:meth:`valid` for one configuration (the validity checker's hot path)."""
+        v = x[self.model.bounded_indices]
+        if not ((v >= self.low).all() and (v <= self.high).all()):
+            return False
+        if energy_limit != math.inf and self.model.energy(x) > self.e_start + energy_limit:
+            return False
+        return not self.collision.in_collision(x[None])[0]
+
     def valid(self, x: np.ndarray, energy_limit: float = math.inf) -> np.ndarray:
         """Valid states: in bounds, collision-free, and E <= E(x_init) + energy_limit."""
         x = np.atleast_2d(x)
@@ -202,22 +211,28 @@ class EscapeProblem:
         maximum energy ``inf``.
         """
         res = self.resolution / (self.certify_factor if dense else 1)
+        # bounded coordinates (positions, joint angles, band points) interpolate linearly
+        # and the bounds are a box: the end points decide
+        if not (self.in_bounds(a) and self.in_bounds(b)):
+            return False, math.inf
         exact = self.collision.motion_free(a, b)
-        if exact is None or not self.model.edge_max_at_endpoints:
-            states = self.edge_states(a, b, res)
-        else:
-            states = np.stack([a, b])
         if exact is False:
             return False, math.inf
-        if not np.all(self.in_bounds(states)):
-            return False, math.inf
-        e = self.model.energy(states)
-        emax = float(np.max(e))
-        if emax > self.e_start + energy_limit:
+        limit = self.e_start + energy_limit
+        states = None
+        if self.model.edge_max_at_endpoints:
+            emax = float(max(self.model.energy(a), self.model.energy(b)))
+        else:
+            states = self.edge_states(a, b, res)
+            emax = float(np.max(self.model.energy(states)))
+        if emax > limit:
             return False, emax
-        # the end state too: planners (RRT, RRT*) validate new states through this check
-        if exact is None and np.any(self.collision.in_collision(states[1:])):
-            return False, math.inf
+        if exact is None:
+            if states is None:
+                states = self.edge_states(a, b, res)
+            # the end state too: planners (RRT, RRT*) validate new states through this check
+            if np.any(self.collision.in_collision(states[1:])):
+                return False, math.inf
         return True, emax
 
     def certify(self, path: np.ndarray) -> Certificate:

@@ -12,6 +12,7 @@ import hashlib
 import json
 import logging
 import os
+import re
 import tempfile
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
@@ -27,6 +28,7 @@ STORE_VERSION = 1
 """Bumped when a change of sfx invalidates stored results."""
 
 _NOT_HASHED = {"store", "force", "profile"}
+_KEY = re.compile(r"[0-9a-f]{20}")
 
 
 def config_dict(cfg: Any) -> dict[str, Any]:
@@ -52,7 +54,7 @@ def write_atomic(path: Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        Path(tmp).replace(path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -71,6 +73,12 @@ class ResultStore:
         hits = list(self.root.glob(f"*/{key}.json")) if self.root.exists() else []
         return hits[0] if hits else None
 
+    def entries(self) -> list[Path]:
+        """The store's run files (other files under the root are not the store's)."""
+        if not self.root.exists():
+            return []
+        return sorted(p for p in self.root.glob("*/*.json") if _KEY.fullmatch(p.stem))
+
     def get(self, key: str) -> EscapeResult | None:
         p = self.find(key)
         return EscapeResult.from_dict(json.loads(p.read_text())) if p else None
@@ -85,13 +93,13 @@ class ResultStore:
     def results(self) -> list[EscapeResult]:
         return [
             EscapeResult.from_dict(json.loads(p.read_text()))
-            for p in sorted(self.root.glob("*/*.json"))
+            for p in self.entries()
         ]
 
     def load(self) -> pd.DataFrame:
         """One row per stored run; config fields flattened as ``cfg.<path>`` columns."""
         rows = []
-        for p in sorted(self.root.glob("*/*.json")) if self.root.exists() else []:
+        for p in self.entries():
             d = json.loads(p.read_text())
             cfg = d.pop("config", {}) or {}
             d.pop("path", None)

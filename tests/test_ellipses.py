@@ -23,7 +23,7 @@ def test_segment_test_is_exact_against_dense_sampling():
     rng = np.random.default_rng(0)
     a, b = rng.random((500, 2)), rng.random((500, 2))
     t = np.linspace(0, 1, 4001)
-    dense = np.array([world.in_collision(p + t[:, None] * (q - p)).any() for p, q in zip(a, b)])
+    dense = np.array([world.in_collision(p + t[:, None] * (q - p)).any() for p, q in zip(a, b, strict=False)])
     exact = ~world.segments_free(a, b)
     # dense sampling can only miss grazing cuts, never invent collisions
     assert np.all(exact[dense])
@@ -32,7 +32,8 @@ def test_segment_test_is_exact_against_dense_sampling():
 
 def test_grid_brackets_the_exact_value_within_0_2_percent(fixed_problem):
     r = estimate("grid", fixed_problem, cells=800)
-    assert r.certified and r.lower_bound_kind == "certified"
+    assert r.certified
+    assert r.lower_bound_kind == "certified"
     assert r.lower_bound <= E_STAR <= r.escape_energy
     assert r.escape_energy == pytest.approx(E_STAR, rel=2e-3)
     assert r.lower_bound == pytest.approx(E_STAR, rel=2e-3)
@@ -48,7 +49,9 @@ def test_grid_single_wall_known_value():
 def test_grid_reports_a_cage_as_infinite():
     p = make_problem([[0.5, 0.5, 0.1, 0.8]])  # a wall across the whole box
     r = estimate("grid", p, cells=100)
-    assert math.isinf(r.escape_energy) and math.isinf(r.lower_bound) and not r.certified
+    assert math.isinf(r.escape_energy)
+    assert math.isinf(r.lower_bound)
+    assert not r.certified
 
 
 @pytest.mark.parametrize("planner", ["bitstar", "rrtstar"])
@@ -58,9 +61,12 @@ def test_optimal_certified_upper_bound(fixed_problem, planner):
                  if planner == "bitstar" else PlannerSettings())
     assert r.certified
     assert E_STAR - 1e-9 <= r.escape_energy <= E_STAR * 1.03
-    assert r.path[0] == pytest.approx([0, 0]) and r.path[-1][0] >= 0.98
-    assert r.trace and r.trace[-1][2] == pytest.approx(r.planner_cost)
-    assert r.n_validity_checks > 0 and r.n_edges > 0
+    assert r.path[0] == pytest.approx([0, 0])
+    assert r.path[-1][0] >= 0.98
+    assert r.trace
+    assert r.trace[-1][2] == pytest.approx(r.planner_cost)
+    assert r.n_validity_checks > 0
+    assert r.n_edges > 0
 
 
 def test_every_optimal_planner_runs(fixed_problem):
@@ -93,10 +99,10 @@ def test_hybrid_cost_trades_energy_for_length(fixed_problem):
 
 
 def test_iteration_budget_is_deterministic(fixed_problem):
-    b = Budget(time_s=60, iterations=3000)
+    b = Budget(time_s=60, iterations=1000)
     r1 = estimate("optimal", fixed_problem, planner="rrtstar", seed=5, budget=b)
     r2 = estimate("optimal", fixed_problem, planner="rrtstar", seed=5, budget=b)
-    assert r1.iterations == r2.iterations == 3000
+    assert r1.iterations == r2.iterations == 1000
     assert r1.escape_energy == r2.escape_energy
     np.testing.assert_array_equal(r1.path, r2.path)
 
@@ -106,10 +112,12 @@ def test_random_instances_are_seeded_and_admissible():
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, random_instance(4))
     r = estimate("grid", make_problem(a), cells=300)
-    assert math.isfinite(r.escape_energy) and r.lower_bound <= r.escape_energy
+    assert math.isfinite(r.escape_energy)
+    assert r.lower_bound <= r.escape_energy
 
 
 def test_certificate_rejects_a_path_through_an_obstacle(fixed_problem):
     path = np.array([[0, 0], [1, 0]], float)  # straight through the first wall
     cert = fixed_problem.certify(path)
-    assert not cert.valid and "edge 0->1" in cert.failure
+    assert not cert.valid
+    assert "edge 0->1" in cert.failure

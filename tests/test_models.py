@@ -108,7 +108,8 @@ def test_goal_samples_are_goals():
     assert np.all((x.reshape(-1, 3) >= lo) & (x.reshape(-1, 3) <= hi))
     c = two_link()
     x = c.sample_goal(rng, lo, hi)
-    assert np.all(x[7:] == 0) and np.linalg.norm(x[3:7]) == pytest.approx(1.0)
+    assert np.all(x[7:] == 0)
+    assert np.linalg.norm(x[3:7]) == pytest.approx(1.0)
 
 
 def test_model_validation_names_the_field():

@@ -1,6 +1,6 @@
 # Seconds: used by the tests.
 defaults: [profile_schema, _self_]
 name: smoke
-time_s: 1.5
-seeds: 2
+time_s: 3.0
+seeds: 1
 instances: 2

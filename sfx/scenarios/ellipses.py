@@ -8,7 +8,6 @@ closure of the free space is free, as in Sec. III).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -29,6 +28,9 @@ FIXED_INSTANCE_ESCAPE_ENERGY = 0.85
 
 START = (0.0, 0.0)
 GOAL = (1.0, 0.0)
+INSIDE = 1.0 - 1e-12
+"""A point is inside an ellipse when its normalised radius^2 is below this: points within
+1e-12 (relative) of the boundary are on it, so rounding cannot split a test."""
 GOAL_SIZE = 0.02
 """Width of the goal segment ``[1 - GOAL_SIZE, 1] x {0}`` on the floor at (1, 0), m."""
 
@@ -70,7 +72,7 @@ class EllipseWorld:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         self.n_queries += len(x)
         u = (x[:, None, :2] - self._c) * self._inv_r
-        return np.any(np.einsum("nkd,nkd->nk", u, u) < 1.0, axis=1)
+        return np.any(np.einsum("nkd,nkd->nk", u, u) < INSIDE, axis=1)
 
     def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Exact: does the segment a-b avoid every ellipse interior?"""
@@ -83,6 +85,9 @@ class EllipseWorld:
         Only segments whose bounding box overlaps an ellipse's are tested against it.
         """
         a, b = np.asarray(a, float)[:, :2], np.asarray(b, float)[:, :2]
+        # canonical direction: the answer for a segment must not depend on its orientation
+        swap = (b[:, 0] < a[:, 0]) | ((b[:, 0] == a[:, 0]) & (b[:, 1] < a[:, 1]))
+        a, b = np.where(swap[:, None], b, a), np.where(swap[:, None], a, b)
         free = np.ones(len(a), bool)
         lo, hi = np.minimum(a, b), np.maximum(a, b)
         for c, inv in zip(self._c, self._inv_r, strict=True):
@@ -96,7 +101,7 @@ class EllipseWorld:
             safe = np.where(dd > 0, dd, 1.0)
             t = np.clip(np.where(dd > 0, -np.einsum("nd,nd->n", p, d) / safe, 0.0), 0.0, 1.0)
             m = p + t[:, None] * d
-            free[cand[np.einsum("nd,nd->n", m, m) < 1.0]] = False
+            free[cand[np.einsum("nd,nd->n", m, m) < INSIDE]] = False
         return free
 
     def boxes_blocked(self, low: np.ndarray, high: np.ndarray) -> np.ndarray:
@@ -113,7 +118,7 @@ class EllipseWorld:
         inside = None
         for c in corners:
             u = (c[:, None, :] - self._c) * self._inv_r
-            ins = np.einsum("nkd,nkd->nk", u, u) < 1.0
+            ins = np.einsum("nkd,nkd->nk", u, u) < INSIDE
             inside = ins if inside is None else inside & ins
         return np.any(inside, axis=1)
 

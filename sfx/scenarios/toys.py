@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sfx.analytic import CapsuleWorld
 from sfx.collision import collision_for
 from sfx.geometry import Box, Capsule, Pose, Sphere
 from sfx.models import Band, RigidBody
@@ -61,20 +62,29 @@ def ball_in_cup(radius: float = 0.03, wall: float = 0.1, half_width: float = 0.1
 
 
 def strap_on_rod(k: float = 10.0, half_span: float = 0.3, rest: float = 0.25,
-                 rod_half_length: float = 0.15, rod_radius: float = 0.05) -> Toy:
+                 rod_half_length: float = 0.15, rod_radius: float = 0.05,
+                 backend: str = "analytic") -> Toy:
     """A strap from (-a, 0, 0) to (a, 0, 0) through one free point hooked under a rod.
 
     The rod is a capsule along y through the origin. The free point starts below it,
-    stretched (E_0 > 0), and the goal is above it with E <= E_0.
+    stretched (E_0 > 0), and the goal is above it with E <= E_0. ``backend``: the exact
+    analytic capsule test (:class:`sfx.analytic.CapsuleWorld`) or ``"pybullet"``.
     """
     a, y_end, rp = half_span, rod_half_length, rod_radius
-    world = CollisionWorld()
-    axis_y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # capsule z axis onto y
-    world.add_obstacle([Capsule(rp, 2 * y_end, pose=Pose((0, 0, 0), axis_y))], name="rod")
-    start = np.array([0.0, 0.0, -0.08])
+    start = np.array([0.0, 0.0, -(rp + 0.03)])
     e0 = k * (math.hypot(a, start[2]) - rest) ** 2
     model = Band(n_points=1, stiffness=k, rest_lengths=rest, closed=False,
                  fixed_start=(-a, 0.0, 0.0), fixed_end=(a, 0.0, 0.0), goal_energy=e0)
+    if backend == "analytic":
+        world = CapsuleWorld([((0.0, -y_end, 0.0), (0.0, y_end, 0.0), rp)], model)
+        collision = world
+    elif backend == "pybullet":
+        world = CollisionWorld()
+        axis_y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # capsule z axis onto y
+        world.add_obstacle([Capsule(rp, 2 * y_end, pose=Pose((0, 0, 0), axis_y))], name="rod")
+        collision = collision_for(model, world)
+    else:
+        raise ValueError(f"backend = {backend!r}: 'analytic' or 'pybullet'")
     # the free point at z = 0 beyond the cap: both segments clear the cap's sphere when
     # y = y_end + c with c = rp * sqrt(1 + y^2 / a^2) (fixed point, converges fast)
     c = rp
@@ -84,12 +94,12 @@ def strap_on_rod(k: float = 10.0, half_span: float = 0.3, rest: float = 0.25,
     stretch = math.sqrt(a * a + y_star * y_star) - rest
     problem = EscapeProblem(
         model=model,
-        collision=collision_for(model, world),
-        low=np.array([-0.3, -0.5, -0.3]),
-        high=np.array([0.3, 0.5, 0.3]),
+        collision=collision,
+        low=np.array([-0.01, -0.02, -0.15]),
+        high=np.array([0.01, 0.3, 0.15]),
         start=start,
         goal=GoalRegion(low=(-0.001, -0.01, rp + 0.005), high=(0.001, 0.01, rp + 0.02)),
-        resolution=default_resolution(2 * rp),
+        resolution=default_resolution(2 * rp, fraction=0.05),
         name="strap_on_rod",
     )
     return Toy(problem, world, k * stretch * stretch - e0)

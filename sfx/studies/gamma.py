@@ -75,17 +75,19 @@ def run_gamma_study(
     res = run_many(overrides, n_jobs=n_jobs, progress=progress, desc="gamma runs")
     rows = []
     e_star = dict(zip(refs["instance"], refs["e_star"], strict=True))
+    e_low = dict(zip(refs["instance"], refs["e_star_lower"], strict=True))
     for (g, i, s), r in zip(keys, res, strict=True):
-        rows.append(_row(g, i, s, r, e_star[i]))
+        rows.append(_row(g, i, s, r, e_star[i], e_low[i]))
     return pd.DataFrame(rows)
 
 
-def _row(gamma: float, instance: int, seed: int, r: EscapeResult, e_star: float) -> dict:
+def _row(gamma: float, instance: int, seed: int, r: EscapeResult, e_star: float,
+         e_star_lower: float) -> dict:
     c_e = r.escape_energy
     c_l = r.path_length if r.path_length is not None else np.inf
     return {
         "gamma": gamma, "instance": instance, "seed": seed, "C_e": c_e, "C_l": c_l,
-        "e_star": e_star, "C_bar": (c_e + gamma * c_l) / e_star, "certified": r.certified,
+        "e_star": e_star, "e_star_lower": e_star_lower, "C_bar": (c_e + gamma * c_l) / e_star, "certified": r.certified,
         "time_s": r.config.get("budget", {}).get("time_s"), "wall_time_s": r.wall_time_s,
         "planner": r.planner,
     }

@@ -1,0 +1,106 @@
+"""Hydra configs, the CLI and the result store end to end."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigKeyError
+
+from sfx.config import compose, conf_dir
+from sfx.run import run
+from sfx.store import ResultStore, config_key, load
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_every_config_group_composes_and_builds():
+    from sfx.scenarios import build_problem
+
+    groups = {p.name: sorted(q.stem for q in p.glob("*.yaml"))
+              for p in Path(conf_dir()).iterdir() if p.is_dir()}
+    assert {"scenario", "estimator", "planner", "profile"} <= set(groups)
+    for group, names in groups.items():
+        for name in names:
+            cfg = compose([f"{group}={name}"])
+            assert getattr(cfg, group).name == name
+    assert build_problem(compose([]).scenario).e_start == 0.0
+
+
+def test_misspelled_key_fails_at_load_with_its_name():
+    with pytest.raises(ConfigCompositionException) as err:
+        compose(["scenario.elipses=[[0.5,0.5,0.1,0.1]]"])
+    assert "elipses" in str(err.value.__cause__ or err.value)
+    with pytest.raises((ConfigCompositionException, ConfigKeyError)):
+        compose(["budget.time=3"])
+
+
+def test_unknown_scenario_lists_the_available_ones():
+    with pytest.raises(ConfigCompositionException, match="Could not find 'scenario/hooks'"):
+        compose(["scenario=hooks"])
+
+
+def test_run_stores_once_and_skips_on_rerun(tmp_path):
+    cfg = compose(["estimator=grid", "estimator.cells=100", f"store={tmp_path}"])
+    r1 = run(cfg, tmp_path / "out")
+    assert (tmp_path / "out" / "result.json").exists()
+    assert (tmp_path / "out" / "path.csv").exists()
+    data = json.loads((tmp_path / "out" / "result.json").read_text())
+    for key in ("scenario", "frame", "estimator", "planner", "seed", "escape_energy",
+                "lower_bound", "certified", "wall_time_s", "n_validity_checks", "trace"):
+        assert key in data
+    r2 = run(cfg)
+    assert r2.wall_time_s == r1.wall_time_s  # read back, not recomputed
+    df = load(tmp_path)
+    assert len(df) == 1
+    assert df.loc[0, "config_hash"] == config_key(cfg)
+    assert df.loc[0, "escape_energy"] == pytest.approx(0.85, rel=1e-2)
+    assert ResultStore(tmp_path).get(config_key(cfg)).path is not None
+
+
+def test_store_key_ignores_where_results_go():
+    a = compose(["store=a"])
+    b = compose(["store=b", "force=true", "profile=smoke"])
+    assert config_key(a) == config_key(b)
+    assert config_key(a) != config_key(compose(["seed=1"]))
+
+
+def cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "sfx.run", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_cli_prints_one_summary_line_and_is_quiet(tmp_path):
+    p = cli("estimator=optimal", "planner=rrtstar", "budget.time_s=0.5", f"store={tmp_path}/s",
+            f"hydra.run.dir={tmp_path}/run", cwd=REPO)
+    assert p.returncode == 0, p.stderr
+    lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+    assert len(lines) == 1
+    assert "escape_energy=" in lines[0]
+    assert "certified" in lines[0]
+    assert "leaked" not in p.stderr
+    assert "pybullet build time" not in p.stderr
+    assert (tmp_path / "run" / "result.json").exists()
+
+
+def test_cli_bad_input_exits_nonzero_and_stores_nothing(tmp_path):
+    p = cli("budget.time_s=-2", f"store={tmp_path}/s", f"hydra.run.dir={tmp_path}/run",
+            cwd=REPO)
+    assert p.returncode != 0
+    assert "budget.time_s = -2.0 is invalid" in p.stderr
+    assert not (tmp_path / "s").exists()
+    p = cli("scenario.ellipses=[[0.5,0.5,-1,0.2]]", f"store={tmp_path}/s",
+            f"hydra.run.dir={tmp_path}/run", cwd=REPO)
+    assert p.returncode != 0
+    assert "scenario.ellipses[0]" in p.stderr
+    assert not (tmp_path / "s").exists()
+
+
+def test_multirun_with_joblib(tmp_path):
+    p = cli("-m", "estimator=grid", "estimator.cells=60,80", f"store={tmp_path}/s",
+            f"hydra.sweep.dir={tmp_path}/sweep", cwd=REPO)
+    assert p.returncode == 0, p.stderr
+    assert len(load(tmp_path / "s")) == 2
+    assert len(list((tmp_path / "sweep").glob("*/result.json"))) == 2

@@ -1,0 +1,25 @@
+"""Every notebook runs at the smoke profile; the tests assert on the numbers it records."""
+
+import json
+
+from sfx.reports import execute_notebook
+
+
+def test_gamma_notebook(tmp_path):
+    out = tmp_path / "reports"
+    nb = execute_notebook("gamma", {"profile": "smoke", "store": str(tmp_path / "store"),
+                                    "out_dir": str(out / "gamma"), "progress": False}, out)
+    assert nb.exists()
+    s = json.loads((out / "gamma" / "summary.json").read_text())
+    assert s["profile"] == "smoke"
+    assert s["runs_per_gamma"] == 2
+    assert s["all_certified"]
+    assert s["bounds_consistent"]
+    # the fixed instance's exact escape energy is 0.85: certified bound above, and close
+    assert 0.85 - 1e-9 <= s["fixed_gamma0_escape_energy"] <= 0.85 * 1.05
+    rows = {r["gamma"]: r for r in s["table"]}
+    assert 0.995 <= rows[0.0]["sfx_mean"] <= 1.05
+    assert rows[1.0]["sfx_mean"] > rows[0.0]["sfx_mean"]  # length cost adds up
+    for name in ("app-gamma.png", "app-varying-gammas.png", "app-varying-obstacles.png",
+                 "tab-gamma.md", "tab-gamma.csv"):
+        assert (out / "gamma" / name).stat().st_size > 0
