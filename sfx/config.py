@@ -111,12 +111,18 @@ class BudgetConfig:
 
 @dataclass
 class ProfileConfig:
-    """Budget profile of the studies: runs per point and their seeds, time per run."""
+    """Budget profile of the studies: runs per point and their seeds, time per run (s).
+
+    ``time_s``/``seeds``/``instances``: the gamma study; ``fixed_*``: the fixed-instance
+    estimator table.
+    """
 
     name: str = "quick"
     time_s: float = 10.0
     seeds: int = 8
     instances: int = 4
+    fixed_time_s: float = 10.0
+    fixed_seeds: int = 8
 
 
 @dataclass

@@ -56,3 +56,30 @@ def scene_grid(scenes: Sequence[tuple[np.ndarray, np.ndarray | None, str]], ncol
         ax.axis("off")
     fig.tight_layout()
     return fig
+
+
+def convergence(runs: dict[str, list], reference: float, time_s: float,
+                ax: Axes | None = None, caption: str = "") -> Axes:
+    """Median (and min-max band) over runs of the best bound vs time, per estimator."""
+    ax = ax or plt.subplots(figsize=(5.5, 3.5))[1]
+    grid = np.linspace(0, time_s, 200)
+    for label, results in runs.items():
+        curves = []
+        for r in results:
+            t = np.array([row[0] for row in r.trace] + [time_s])
+            c = np.array([row[2] for row in r.trace] + [r.trace[-1][2] if r.trace else np.inf])
+            idx = np.searchsorted(t, grid, side="right") - 1
+            curves.append(np.where(idx >= 0, c[np.clip(idx, 0, None)], np.inf) / reference)
+        arr = np.array(curves)
+        med = np.median(arr, axis=0)
+        line, = ax.plot(grid, med, label=label)
+        ax.fill_between(grid, arr.min(0), arr.max(0), color=line.get_color(), alpha=0.15)
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_ylim(0.99, 1.15)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("bound / exact")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(caption, fontsize=8)
+    return ax

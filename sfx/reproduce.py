@@ -17,6 +17,7 @@ from sfx.reports import REPO, execute_notebook, write_index
 log = logging.getLogger(__name__)
 
 NOTEBOOKS = {
+    "fixed_instance": "The fixed 2D instance: every estimator against the exact value",
     "gamma": "The hybrid cost and gamma (appendix)",
 }
 
@@ -38,7 +39,20 @@ def _gamma_section(reports: Path, wall: float) -> str:
     ])
 
 
-SECTIONS = {"gamma": _gamma_section}
+def _fixed_section(reports: Path, wall: float) -> str:
+    d = reports / "fixed_instance"
+    s = json.loads((d / "summary.json").read_text())
+    return "\n".join([
+        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; notebook "
+        f"wall time {wall:.0f} s. Exact escape energy 0.85 J. Targets: optimal median "
+        "C-bar <= 1.005, conservative/binary <= 1.05, no run below 0.849 J; grid within "
+        "0.2 % in < 2 s.", "", (d / "table.md").read_text(),
+        "![convergence](fixed_instance/convergence.png)", "",
+        "Executed notebook: [fixed_instance.ipynb](fixed_instance.ipynb)",
+    ])
+
+
+SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section}
 
 
 def reproduce(profile: str = "quick", reports: str | Path = "reports", store: str = "results",

@@ -23,3 +23,19 @@ def test_gamma_notebook(tmp_path):
     for name in ("app-gamma.png", "app-varying-gammas.png", "app-varying-obstacles.png",
                  "tab-gamma.md", "tab-gamma.csv"):
         assert (out / "gamma" / name).stat().st_size > 0
+
+
+def test_fixed_instance_notebook(tmp_path):
+    out = tmp_path / "reports"
+    execute_notebook("fixed_instance", {"profile": "smoke", "store": str(tmp_path / "store"),
+                                        "out_dir": str(out / "fixed_instance"),
+                                        "progress": False}, out)
+    s = json.loads((out / "fixed_instance" / "summary.json").read_text())
+    assert s["grid"]["lower"] <= 0.85 <= s["grid"]["upper"] <= 0.85 * 1.002
+    rows = {(r["estimator"], r["planner"]): r for r in s["table"]}
+    assert rows[("optimal", "bitstar")]["all_certified"]
+    for r in s["table"]:
+        if r["estimator"] != "grid":
+            # certified upper bounds: never below the exact value
+            assert r["best"] >= 1.0 - 1e-9, r
+    assert (out / "fixed_instance" / "convergence.png").stat().st_size > 0

@@ -4,3 +4,5 @@ name: paper
 time_s: 10.0
 seeds: 8
 instances: 8
+fixed_time_s: 10.0
+fixed_seeds: 16

@@ -4,3 +4,5 @@ name: quick
 time_s: 2.0
 seeds: 4
 instances: 4
+fixed_time_s: 10.0
+fixed_seeds: 8

@@ -4,3 +4,5 @@ name: smoke
 time_s: 3.0
 seeds: 1
 instances: 2
+fixed_time_s: 2.0
+fixed_seeds: 2
