@@ -110,6 +110,8 @@ summary = {
     "gamma0_C_bar_mean": float(table.loc[table.gamma == 0.0, "sfx_mean"].iloc[0]),
     "gamma0_C_bar_min": float(df.loc[df.gamma == 0.0, "C_bar"].min()),
     "all_certified": bool(df["certified"].all()),
+    "certified_fraction": float(df["certified"].mean()),
+    "gamma0_all_certified": bool(df.loc[df.gamma == 0.0, "certified"].all()),
     # no certified upper bound may fall below the grid's certified lower bound
     "bounds_consistent": bool((df["C_e"] >= df["e_star_lower"] - 1e-9).all()),
     "fixed_gamma0_escape_energy": paths[0.0].escape_energy,

@@ -298,8 +298,12 @@ class HybridObjective(EnergyObjective):
 
     def combineCosts(self, c1, c2):  # noqa: N802
         a, b = c1.value(), c2.value()
-        if not (math.isfinite(a) and math.isfinite(b)):
-            return ob.Cost(math.inf)
+        if b == 0.0:  # the identity (0, 0): BIT* adds it for its zero heuristics
+            return c1
+        if a == 0.0:
+            return c2
+        if a == math.inf or b == math.inf:
+            return c1 if a == math.inf else c2
         ea, la = self._pairs.get(a, (a, 0.0))
         eb, lb = self._pairs.get(b, (b, 0.0))
         return self._cost(max(ea, eb), la + lb)

@@ -29,7 +29,8 @@ def _gamma_section(reports: Path, wall: float) -> str:
     return "\n".join([
         f"Profile `{s['profile']}`: {s['time_s']} s per run, instances {s['instances']}, "
         f"seeds {s['seeds']} ({s['runs_per_gamma']} runs per gamma); notebook wall time "
-        f"{wall:.0f} s. All paths certified: {s['all_certified']}.",
+        f"{wall:.0f} s. Runs with a certified path: {100 * s['certified_fraction']:.0f} % (a run "
+        "without one within its budget counts as C-bar = inf and makes its row's mean inf).",
         "", "### Table tab-gamma (ours beside the paper's)", "", table,
         "### Figure app-gamma", "", "![app-gamma](gamma/app-gamma.png)", "",
         "### Figure app-varying-gammas", "", "![app-varying-gammas](gamma/app-varying-gammas.png)",

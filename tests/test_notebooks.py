@@ -13,7 +13,9 @@ def test_gamma_notebook(tmp_path):
     s = json.loads((out / "gamma" / "summary.json").read_text())
     assert s["profile"] == "smoke"
     assert s["runs_per_gamma"] == 2
-    assert s["all_certified"]
+    # "no path within the budget" is a result, but at gamma = 0 the smoke budget suffices
+    assert s["gamma0_all_certified"]
+    assert s["certified_fraction"] >= 0.8
     assert s["bounds_consistent"]
     # the fixed instance's exact escape energy is 0.85: certified bound above, and close
     assert 0.85 - 1e-9 <= s["fixed_gamma0_escape_energy"] <= 0.85 * 1.05

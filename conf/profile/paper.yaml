@@ -2,7 +2,7 @@
 defaults: [profile_schema, _self_]
 name: paper
 time_s: 10.0
-seeds: 8
-instances: 8
+seeds: 1
+instances: 8   # one 10 s run per instance, as the paper (8 runs per gamma)
 fixed_time_s: 10.0
 fixed_seeds: 16

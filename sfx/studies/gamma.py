@@ -94,8 +94,16 @@ def _row(gamma: float, instance: int, seed: int, r: EscapeResult, e_star: float,
 
 
 def gamma_table(df: pd.DataFrame) -> pd.DataFrame:
-    """C-bar mean and std per gamma, with the paper's values beside ours (tab-gamma)."""
-    t = df.groupby("gamma")["C_bar"].agg(["mean", "std", "count"]).reset_index()
+    """C-bar mean and std per gamma, with the paper's values beside ours (tab-gamma).
+
+    Mean and std are over the runs that found a certified path (``runs``); ``no_path``
+    counts those that found none within the budget.
+    """
+    finite = df[np.isfinite(df["C_bar"])]
+    t = finite.groupby("gamma")["C_bar"].agg(["mean", "std", "count"])
+    t = t.reindex(sorted(df["gamma"].unique())).reset_index()
+    t["no_path"] = df.groupby("gamma")["C_bar"].apply(lambda c: int((~np.isfinite(c)).sum())
+                                                      ).to_numpy()
     t = t.merge(PAPER_TABLE, on="gamma", how="left")
     return t.rename(columns={"mean": "sfx_mean", "std": "sfx_std", "count": "runs"})
 
