@@ -249,6 +249,8 @@ class EnergyObjective(ob.OptimizationObjective):
         self._exact = problem.model.edge_max_at_endpoints
         self._energy = io.energy_fn(problem.model)
         self.setCostThreshold(ob.Cost(-math.inf))  # never "satisfied": run the full budget
+        self._calls = 0
+        self.hard_deadline = math.inf
 
     def stateCost(self, s):  # noqa: N802
         return ob.Cost(self._energy(s) - self.e0)
@@ -261,8 +263,18 @@ class EnergyObjective(ob.OptimizationObjective):
         return ob.Cost(self._edge_energy(self.io.read(s1), self.io.read(s2)) - self.e0)
 
     def combineCosts(self, c1, c2):  # noqa: N802
+        self._calls += 1
+        if not self._calls & 0x3FFF:
+            self._check_overrun()
         a, b = c1.value(), c2.value()
         return c1 if a >= b else c2
+
+    def _check_overrun(self) -> None:
+        if time.perf_counter() > self.hard_deadline:
+            raise PlannerOverrun(
+                f"planner still running {time.perf_counter() - self.hard_deadline:.1f} s "
+                "past its hard deadline"
+            )
 
     def _edge_energy(self, a: np.ndarray, b: np.ndarray) -> float:
         p = self.problem
@@ -297,6 +309,9 @@ class HybridObjective(EnergyObjective):
         return self._cost(self._edge_energy(a, b) - self.e0, float(np.linalg.norm(b - a)))
 
     def combineCosts(self, c1, c2):  # noqa: N802
+        self._calls += 1
+        if not self._calls & 0x3FFF:
+            self._check_overrun()
         a, b = c1.value(), c2.value()
         if b == 0.0:  # the identity (0, 0): BIT* adds it for its zero heuristics
             return c1
@@ -307,6 +322,16 @@ class HybridObjective(EnergyObjective):
         ea, la = self._pairs.get(a, (a, 0.0))
         eb, lb = self._pairs.get(b, (b, 0.0))
         return self._cost(max(ea, eb), la + lb)
+
+
+class PlannerOverrun(RuntimeError):
+    """Raised from a cost callback when a planner ignores its termination condition.
+
+    BIT*'s informed rejection sampler loops until a sample's heuristic cost reaches a
+    cost shell; with the zero heuristics of the energy objectives that can never happen
+    (seen with the hybrid cost). The sampler calls ``combineCosts``, which checks a hard
+    deadline and raises this; :func:`plan` catches it and keeps what it had certified.
+    """
 
 
 class Goal(ob.GoalSampleableRegion):
@@ -347,6 +372,7 @@ class PlanOutcome:
     iterations: int = 0
     wall_time_s: float = 0.0
     counters: Counters = field(default_factory=Counters)
+    overrun: bool = False
 
 
 def plan(
@@ -472,26 +498,39 @@ def plan(
                 return True
         return False
 
+    if obj is not None:
+        obj.hard_deadline = deadline + max(1.0, 0.2 * time_s)
     state["done"] = False
+    overrun = False
     while not state["done"]:
-        pl.solve(ob.PlannerTerminationCondition(ptc_fn))
+        n_before = state["n"]
+        try:
+            pl.solve(ob.PlannerTerminationCondition(ptc_fn))
+        except PlannerOverrun as err:
+            log.warning("%s stopped: %s; keeping the best certified path", spec.cls, err)
+            overrun = True
+            break
         if objective == "feasible":
             break
         if pdef.hasExactSolution():
             keep_certified()
+        # a planner may return without consulting the termination condition (nothing
+        # left to do): the budget is enforced here too, and a call that did no work ends
+        if state["n"] == n_before or time.perf_counter() >= deadline:
+            break
     now = time.perf_counter()
-    record(now)
-    if objective == "energy" and pdef.hasExactSolution():
-        keep_certified()
-    path = None
-    if pdef.hasExactSolution():
-        path = _read_path(pdef, io) if objective == "feasible" else kept["path"]
-        if path is None:  # nothing certified: hand the final path over, it will fail
-            path = _read_path(pdef, io)
+    if not overrun:
+        record(now)
+        if objective == "energy" and pdef.hasExactSolution():
+            keep_certified()
+    path = kept["path"]
+    if path is None and not overrun and pdef.hasExactSolution():
+        # feasible search, or nothing certified yet: hand the path over to be certified
+        path = _read_path(pdef, io)
     cost = state["best"] if path is not None else math.inf
     if path is not None and not math.isfinite(cost):
         cost = _path_cost(problem, path, gamma)
-    out = PlanOutcome(path, cost, trace, state["n"], now - t0, counters)
+    out = PlanOutcome(path, cost, trace, state["n"], now - t0, counters, overrun)
     if isinstance(obj, HybridObjective):
         obj._pairs.clear()
     return out

@@ -40,7 +40,7 @@ def write_table(df: pd.DataFrame, stem: str | Path, caption: str = "") -> None:
     """A table as CSV and as Markdown (with its caption: budget, runs, seeds)."""
     stem = Path(stem)
     write_atomic(stem.with_suffix(".csv"), df.to_csv(index=False))
-    md = (f"{caption}\n\n" if caption else "") + df.to_markdown(index=False, floatfmt=".4g")
+    md = (f"{caption}\n\n" if caption else "") + df.to_markdown(index=False, floatfmt=".4f")
     write_atomic(stem.with_suffix(".md"), md + "\n")
 
 

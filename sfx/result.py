@@ -27,6 +27,8 @@ class EscapeResult:
     planner_cost : the planner's own best cost (motion-checking resolution, uncertified).
     trace : anytime trace, rows ``(time_s, iterations, best planner cost)``.
     path : the certified escape path, shape (n, dim), or ``None``.
+    planner_overrun : the planner ignored its termination condition and was stopped at
+        a hard deadline (see :class:`sfx.planning.PlannerOverrun`); the result stands.
     """
 
     scenario: str
@@ -51,6 +53,7 @@ class EscapeResult:
     trace: list[tuple[float, int, float]] = field(default_factory=list)
     path: np.ndarray | None = None
     certificate_note: str = ""
+    planner_overrun: bool = False
     config: dict[str, Any] = field(default_factory=dict)
     config_hash: str = ""
 

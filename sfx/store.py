@@ -24,7 +24,7 @@ from sfx.result import EscapeResult
 
 log = logging.getLogger(__name__)
 
-STORE_VERSION = 1
+STORE_VERSION = 2
 """Bumped when a change of sfx invalidates stored results."""
 
 _NOT_HASHED = {"store", "force", "profile"}

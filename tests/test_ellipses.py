@@ -121,3 +121,14 @@ def test_certificate_rejects_a_path_through_an_obstacle(fixed_problem):
     cert = fixed_problem.certify(path)
     assert not cert.valid
     assert "edge 0->1" in cert.failure
+
+
+def test_hybrid_bitstar_never_outlives_its_budget():
+    """BIT*'s informed sampler can loop forever under the hybrid cost (zero heuristics);
+    the cost callbacks stop it at a hard deadline and the certified path is kept."""
+    p = make_problem(random_instance(2))
+    s = PlannerSettings(samples_per_batch=1000, rewire_factor=0.5)
+    for gamma in (1e-4, 1e-3):
+        r = estimate("optimal", p, gamma=gamma, seed=1, budget=Budget(time_s=3.0), settings=s)
+        assert r.wall_time_s < 3.0 + 1.5
+        assert r.certified

@@ -48,7 +48,7 @@ def optimal(
         trace_interval_s=budget.trace_interval_s,
         prune_sublevel=prune_sublevel,
     )
-    return certified_result(
+    result = certified_result(
         problem,
         out.path,
         estimator="optimal",
@@ -62,3 +62,5 @@ def optimal(
         gamma=gamma,
         frame=frame,
     )
+    result.planner_overrun = out.overrun
+    return result
