@@ -40,7 +40,14 @@ def write_table(df: pd.DataFrame, stem: str | Path, caption: str = "") -> None:
     """A table as CSV and as Markdown (with its caption: budget, runs, seeds)."""
     stem = Path(stem)
     write_atomic(stem.with_suffix(".csv"), df.to_csv(index=False))
-    md = (f"{caption}\n\n" if caption else "") + df.to_markdown(index=False, floatfmt=".4f")
+    shown = df.copy()
+    for col in shown.columns:
+        if pd.api.types.is_float_dtype(shown[col]):
+            shown[col] = [("-" if pd.isna(v) else f"{v:.4f}") for v in shown[col]]
+        else:
+            shown[col] = shown[col].astype(str)
+    md = (f"{caption}\n\n" if caption else "") + shown.to_markdown(index=False,
+                                                                     disable_numparse=True)
     write_atomic(stem.with_suffix(".md"), md + "\n")
 
 

@@ -12,6 +12,8 @@ import logging
 import time
 from pathlib import Path
 
+import pandas as pd
+
 from sfx.reports import REPO, execute_notebook, write_index
 
 log = logging.getLogger(__name__)
@@ -22,14 +24,20 @@ NOTEBOOKS = {
 }
 
 
+def _compute(csv: Path) -> str:
+    """Total compute of the runs behind a table (they may come from the store)."""
+    runs = pd.read_csv(csv)
+    return f"{len(runs)} runs, {runs['wall_time_s'].sum():.0f} s of planning in total"
+
+
 def _gamma_section(reports: Path, wall: float) -> str:
     d = reports / "gamma"
     s = json.loads((d / "summary.json").read_text())
     table = (d / "tab-gamma.md").read_text()
     return "\n".join([
         f"Profile `{s['profile']}`: {s['time_s']} s per run, instances {s['instances']}, "
-        f"seeds {s['seeds']} ({s['runs_per_gamma']} runs per gamma); notebook wall time "
-        f"{wall:.0f} s. Runs with a certified path: {100 * s['certified_fraction']:.0f} % (a run "
+        f"seeds {s['seeds']} ({s['runs_per_gamma']} runs per gamma); "
+        f"{_compute(d / 'gamma_runs.csv')}; notebook wall time this time {wall:.0f} s. Runs with a certified path: {100 * s['certified_fraction']:.0f} % (a run "
         "without one within its budget counts as C-bar = inf and makes its row's mean inf).",
         "", "### Table tab-gamma (ours beside the paper's)", "", table,
         "### Figure app-gamma", "", "![app-gamma](gamma/app-gamma.png)", "",
@@ -44,8 +52,8 @@ def _fixed_section(reports: Path, wall: float) -> str:
     d = reports / "fixed_instance"
     s = json.loads((d / "summary.json").read_text())
     return "\n".join([
-        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; notebook "
-        f"wall time {wall:.0f} s. Exact escape energy 0.85 J. Targets: optimal median "
+        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; "
+        f"{_compute(d / 'runs.csv')}; notebook wall time this time {wall:.0f} s. Exact escape energy 0.85 J. Targets: optimal median "
         "C-bar <= 1.005, conservative/binary <= 1.05, no run below 0.849 J; grid within "
         "0.2 % in < 2 s.", "", (d / "table.md").read_text(),
         "![convergence](fixed_instance/convergence.png)", "",

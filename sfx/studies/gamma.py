@@ -104,6 +104,7 @@ def gamma_table(df: pd.DataFrame) -> pd.DataFrame:
     t = t.reindex(sorted(df["gamma"].unique())).reset_index()
     t["no_path"] = df.groupby("gamma")["C_bar"].apply(lambda c: int((~np.isfinite(c)).sum())
                                                       ).to_numpy()
+    t["count"] = t["count"].fillna(0).astype(int)
     t = t.merge(PAPER_TABLE, on="gamma", how="left")
     return t.rename(columns={"mean": "sfx_mean", "std": "sfx_std", "count": "runs"})
 
