@@ -49,6 +49,8 @@ def run(cfg: Config, output_dir: str | Path | None = None) -> EscapeResult:
     """Run (or fetch from the store) the escape-energy estimate of one config."""
     key = config_key(cfg)
     store = ResultStore(cfg.store) if cfg.store else None
+    if store is not None:
+        store.clean()
     if store is not None and not cfg.force:
         hit = store.get(key)
         if hit is not None:

@@ -13,6 +13,7 @@ import json
 import logging
 import os
 import re
+import socket
 import tempfile
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
@@ -45,10 +46,18 @@ def config_key(cfg: Any) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+_HOST = socket.gethostname()
+
+
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename.
+
+    The temporary file is named ``.<name>.<host>.<pid>.<random>.tmp`` so that one left by a
+    killed writer can be recognised and removed (:func:`remove_stale_temporaries`).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{_HOST}.{os.getpid()}.",
+                               suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
@@ -58,6 +67,31 @@ def write_atomic(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(folder: Path) -> int:
+    """Remove temporary files of writers on this host that no longer run; return how many."""
+    removed = 0
+    for p in folder.glob("*/.*.tmp") if folder.exists() else []:
+        parts = p.name.split(".")
+        try:
+            host, pid = parts[-4], int(parts[-3])
+        except (IndexError, ValueError):
+            continue
+        if host == _HOST and not _alive(pid):
+            p.unlink(missing_ok=True)
+            removed += 1
+    return removed
 
 
 class ResultStore:
@@ -82,6 +116,13 @@ class ResultStore:
     def get(self, key: str) -> EscapeResult | None:
         p = self.find(key)
         return EscapeResult.from_dict(json.loads(p.read_text())) if p else None
+
+    def clean(self) -> int:
+        """Remove what killed writers left behind (never a stored run)."""
+        n = remove_stale_temporaries(self.root)
+        if n:
+            log.info("removed %d temporary file(s) of killed writers from %s", n, self.root)
+        return n
 
     def put(self, result: EscapeResult) -> Path:
         if not result.config_hash:

@@ -104,3 +104,49 @@ def test_multirun_with_joblib(tmp_path):
     assert p.returncode == 0, p.stderr
     assert len(load(tmp_path / "s")) == 2
     assert len(list((tmp_path / "sweep").glob("*/result.json"))) == 2
+
+
+def test_sweep_killed_midway_resumes_with_every_run_stored_once(tmp_path):
+    """SIGKILL a real joblib sweep, rerun it: each run stored exactly once, no debris."""
+    import os
+    import signal
+    import time
+
+    store = tmp_path / "s"
+    args = [sys.executable, "-m", "sfx.run", "-m", "estimator=optimal", "planner=rrtstar",
+            "budget.time_s=1.0", "seed=0,1,2,3,4,5", f"store={store}",
+            f"hydra.sweep.dir={tmp_path}/sweep"]
+    proc = subprocess.Popen(args, cwd=REPO, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 90
+    while time.time() < deadline and len(ResultStore(store).entries()) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = len(ResultStore(store).entries())
+    assert 2 <= first < 6  # killed midway
+    for p in store.rglob("*.json"):
+        json.loads(p.read_text())  # nothing half-written among the runs
+    p = subprocess.run(args, cwd=REPO, capture_output=True, text=True, timeout=180)
+    assert p.returncode == 0, p.stderr
+    df = load(store)
+    assert len(df) == 6
+    assert df["config_hash"].is_unique
+    assert sorted(df["seed"]) == [0, 1, 2, 3, 4, 5]
+    assert not list(store.rglob("*.tmp"))  # temporaries of the killed writers removed
+
+
+def test_stale_temporaries_of_dead_writers_are_removed(tmp_path):
+    import socket
+
+    from sfx.store import remove_stale_temporaries
+
+    (tmp_path / "ellipses").mkdir()
+    host = socket.gethostname()
+    dead = tmp_path / "ellipses" / f".abc.json.{host}.999999999.x1.tmp"
+    alive = tmp_path / "ellipses" / f".abd.json.{host}.{__import__('os').getpid()}.x2.tmp"
+    dead.write_text("{")
+    alive.write_text("{")
+    assert remove_stale_temporaries(tmp_path) == 1
+    assert not dead.exists()
+    assert alive.exists()
