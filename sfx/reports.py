@@ -80,8 +80,20 @@ def execute_notebook(
         progress_bar=False, log_output=log_output,
         kernel_manager_class=_kernel_manager_class(),
     )
+    _strip_machine_paths(tmp, f"notebooks/{name}.py", out.name)
     tmp.replace(out)
     return out
+
+
+def _strip_machine_paths(path: Path, input_name: str, output_name: str) -> None:
+    """papermill records where it read and wrote: keep names, not this machine's paths."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    meta = nb.metadata.get("papermill", {})
+    meta["input_path"] = input_name
+    meta["output_path"] = output_name
+    nbformat.write(nb, path)
 
 
 def git_commit() -> str:

@@ -61,24 +61,30 @@ def _fixed_section(reports: Path, wall: float) -> str:
     ])
 
 
+def _relative(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(REPO))
+    except ValueError:
+        return str(path)
+
+
 SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section}
 
 
 def reproduce(profile: str = "quick", reports: str | Path = "reports", store: str = "results",
               only: list[str] | None = None, n_jobs: int = 2) -> Path:
-    reports = Path(reports)
-    if not reports.is_absolute():
-        reports = REPO / reports
-    if not Path(store).is_absolute():
-        store = str(REPO / store)
+    # notebooks run with the repository as their working directory: paths inside it are
+    # passed relative, so executed notebooks carry no machine paths
+    reports = Path(reports).resolve() if Path(reports).is_absolute() else REPO / reports
+    store_arg = _relative(Path(store) if Path(store).is_absolute() else REPO / store)
     sections = []
     for name, title in NOTEBOOKS.items():
         if only and name not in only:
             continue
         t0 = time.perf_counter()
         log.info("executing notebooks/%s.py (profile %s)", name, profile)
-        execute_notebook(name, {"profile": profile, "store": store,
-                                "out_dir": str(reports / name), "n_jobs": n_jobs,
+        execute_notebook(name, {"profile": profile, "store": store_arg,
+                                "out_dir": _relative(reports / name), "n_jobs": n_jobs,
                                 "progress": False}, reports)
         wall = time.perf_counter() - t0
         log.info("%s done in %.0f s", name, wall)
