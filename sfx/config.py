@@ -14,6 +14,8 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from sfx.planning import PlannerSettings
+
 # ----------------------------------------------------------------------------- scenarios
 
 
@@ -87,17 +89,10 @@ class GridEstimator:
 
 
 @dataclass
-class PlannerConfig:
-    """OMPL planner and its typed settings (null keeps OMPL's default)."""
+class PlannerConfig(PlannerSettings):
+    """OMPL planner by name and its typed settings (null keeps OMPL's default)."""
 
     name: str = "bitstar"
-    samples_per_batch: int | None = None
-    rewire_factor: float | None = None
-    range: float | None = None
-    goal_bias: float | None = None
-    num_samples: int | None = None
-    use_k_nearest: bool | None = None
-    goal_samples: int = 50
 
 
 @dataclass

@@ -77,9 +77,12 @@ def planner_spec(name: str, optimizing: bool | None = None) -> PlannerSpec:
     return valid[name]
 
 
-@dataclass(frozen=True)
+@dataclass
 class PlannerSettings:
     """Typed planner settings; ``None`` keeps OMPL's default.
+
+    Also the schema of ``conf/planner/*.yaml`` (:class:`sfx.config.PlannerConfig` adds
+    the planner's name).
 
     Attributes
     ----------
@@ -100,17 +103,8 @@ class PlannerSettings:
     use_k_nearest: bool | None = None
     goal_samples: int = 50
 
-    _SETTERS = {
-        "samples_per_batch": "setSamplesPerBatch",
-        "rewire_factor": "setRewireFactor",
-        "range": "setRange",
-        "goal_bias": "setGoalBias",
-        "num_samples": "setNumSamples",
-        "use_k_nearest": "setUseKNearest",
-    }
-
     def apply(self, planner: object, name: str) -> None:
-        for key, setter in self._SETTERS.items():
+        for key, setter in _SETTERS.items():
             value = getattr(self, key)
             if value is None:
                 continue
@@ -119,6 +113,16 @@ class PlannerSettings:
                     f"planner.{key}", value, f"not a setting of {name}; leave it null"
                 )
             getattr(planner, setter)(value)
+
+
+_SETTERS = {
+    "samples_per_batch": "setSamplesPerBatch",
+    "rewire_factor": "setRewireFactor",
+    "range": "setRange",
+    "goal_bias": "setGoalBias",
+    "num_samples": "setNumSamples",
+    "use_k_nearest": "setUseKNearest",
+}
 
 
 # ----------------------------------------------------------------------------- spaces

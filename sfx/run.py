@@ -24,7 +24,6 @@ from omegaconf import DictConfig, OmegaConf
 from sfx.config import Config
 from sfx.errors import SfxError
 from sfx.estimators import Budget, estimate
-from sfx.planning import PlannerSettings
 from sfx.result import EscapeResult
 from sfx.scenarios import build_problem
 from sfx.store import ResultStore, config_dict, config_key, write_atomic
@@ -38,9 +37,8 @@ def estimator_kwargs(cfg: Config) -> dict:
     name = est.pop("name")
     kw: dict = {"budget": Budget(**config_dict(cfg.budget)), "seed": cfg.seed, "frame": cfg.frame}
     if name == "optimal":
-        pl = config_dict(cfg.planner)
-        kw["planner"] = pl.pop("name")
-        kw["settings"] = PlannerSettings(**pl)
+        kw["planner"] = cfg.planner.name
+        kw["settings"] = cfg.planner
     kw.update(est)
     return kw
 
