@@ -71,3 +71,13 @@ class InvalidGoalRegion(SfxError, ValueError):
 
 class InvalidBudget(InvalidConfig):
     """A budget that is not a positive, finite number."""
+
+
+class InvalidData(SfxError, ValueError):
+    """A recorded-data file with a missing column, a bad value or an unknown name."""
+
+    def __init__(self, file: str, column: str, row: object, value: object, valid: str):
+        self.file, self.column, self.row = file, column, row
+        super().__init__(
+            f"{file}: column {column!r}, row {row}: {value!r} is invalid: expected {valid}"
+        )

@@ -1,0 +1,58 @@
+"""The recorded perturbation data: loading, validation and the paper's correlations."""
+
+import pandas as pd
+import pytest
+
+from sfx.errors import InvalidData
+from sfx.studies.physical import (
+    DEFAULT_FILE,
+    correlation,
+    load_perturbation_levels,
+    paper_correlations,
+)
+
+
+def test_recorded_file_loads():
+    df = load_perturbation_levels()
+    assert len(df) == 16
+    assert set(df["n_trials"]) == {8}
+
+
+def test_paper_values_correlate_as_the_paper_says():
+    c = paper_correlations().set_index("group")
+    assert c.loc["objects", "pearson_r"] == pytest.approx(0.84, abs=0.005)
+    assert c.loc["tori", "pearson_r"] == pytest.approx(0.97, abs=0.01)
+    assert c.loc["objects", "pearson_lo"] < 0.84 < c.loc["objects", "pearson_hi"]
+    assert c.loc["tori", "spearman_rho"] == pytest.approx(1.0)
+    assert c.loc["objects", "slope"] > 0
+
+
+def test_per_trial_file_is_summarised(tmp_path):
+    rows = [{"object": "ball", "tool": "bowl_S", "trial": i, "perturbation_level": v}
+            for i, v in enumerate([0.3, 0.4, 0.5])]
+    rows += [{"object": "tape", "tool": "bowl_L", "trial": 0, "perturbation_level": 0.8}]
+    f = tmp_path / "trials.csv"
+    pd.DataFrame(rows).to_csv(f, index=False)
+    df = load_perturbation_levels(f).set_index(["object", "tool"])
+    assert df.loc[("ball", "bowl_S"), "perturbation_level_mean"] == pytest.approx(0.4)
+    assert df.loc[("ball", "bowl_S"), "n_trials"] == 3
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [(lambda d: d.drop(columns=["tool"]), "column 'tool', row -: 'missing'"),
+     (lambda d: d.assign(perturbation_level_mean=["x"] + [0.5] * 15),
+      "column 'perturbation_level_mean', row 2: 'x' is invalid: expected a finite number"),
+     (lambda d: d.assign(object=["spoon"] + list(d["object"][1:])),
+      "column 'object', row 2: 'spoon' is invalid: expected one of ball")],
+)
+def test_malformed_files_are_refused(tmp_path, edit, message):
+    f = tmp_path / "bad.csv"
+    edit(pd.read_csv(DEFAULT_FILE)).to_csv(f, index=False)
+    with pytest.raises(InvalidData, match=message.replace("(", r"\(")):
+        load_perturbation_levels(f)
+
+
+def test_correlation_needs_pairs():
+    with pytest.raises(ValueError, match=">= 3 paired values"):
+        correlation([1, 2], [1, 2])
