@@ -94,6 +94,9 @@ def remove_stale_temporaries(folder: Path) -> int:
     return removed
 
 
+_CLEANED: set[str] = set()
+
+
 class ResultStore:
     """A directory of runs: ``<root>/<scenario>/<config hash>.json``."""
 
@@ -118,7 +121,15 @@ class ResultStore:
         return EscapeResult.from_dict(json.loads(p.read_text())) if p else None
 
     def clean(self) -> int:
-        """Remove what killed writers left behind (never a stored run)."""
+        """Remove what killed writers left behind (never a stored run).
+
+        Once per store and process: temporaries of dead writers predate this process, and
+        listing the whole store before every run of a long sweep would cost O(runs^2).
+        """
+        root = str(self.root.resolve())
+        if root in _CLEANED:
+            return 0
+        _CLEANED.add(root)
         n = remove_stale_temporaries(self.root)
         if n:
             log.info("removed %d temporary file(s) of killed writers from %s", n, self.root)
