@@ -1,4 +1,4 @@
-"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``reproduce``, ``notebooks``."""
+"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``frames``, ``reproduce``, ``notebooks``."""
 
 from __future__ import annotations
 
@@ -21,6 +21,14 @@ def tests(session: nox.Session) -> None:
 def lint(session: nox.Session) -> None:
     session.install("ruff>=0.5")
     session.run("ruff", "check", "sfx", "tests", "notebooks", "noxfile.py")
+
+
+@nox.session(python=PYTHON)
+def frames(session: nox.Session) -> None:
+    """Make missing scenario frames under data/frames (``-- --force`` remakes them,
+    ``-- --pictures`` renders docs/scenarios/<name>.png)."""
+    session.install("-e", ".")
+    session.run("python", "-m", "sfx.scenarios", *session.posargs)
 
 
 @nox.session(python=PYTHON)

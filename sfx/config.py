@@ -15,32 +15,15 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from sfx.planning import PlannerSettings
+from sfx.scenarios import SCHEMAS as SCENARIOS
+from sfx.scenarios.ellipses import EllipsesScenario
+
+__all__ = ["SCENARIOS", "Config", "EllipsesScenario", "compose", "conf_dir"]
 
 # ----------------------------------------------------------------------------- scenarios
 
 
-@dataclass
-class EllipsesScenario:
-    """The 2D benchmark of the appendix (point mass among ellipses, E = m g y).
-
-    Attributes
-    ----------
-    instance : ``fixed`` (the instance of figure app-varying-gammas, escape energy
-        0.85 J), ``random`` (drawn from ``instance_seed``), or ``given`` (``ellipses``).
-    ellipses : rows ``[cx, cy, rx, ry]`` in metres; setting it implies ``given``.
-    mass : kg; ``g`` : m/s^2 (``m g = 1`` in the paper).
-    resolution : certificate step in metres (null: a quarter of the thinnest ellipse);
-        edges are tested exactly.
-    """
-
-    name: str = "ellipses"
-    instance: str = "fixed"
-    instance_seed: int = 0
-    ellipses: list[list[float]] | None = None
-    mass: float = 1.0
-    g: float = 1.0
-    resolution: float | None = None
-
+# The scenario schemas live beside their builders (sfx/scenarios/<name>.py).
 
 # ----------------------------------------------------------------------------- estimators
 
@@ -130,12 +113,14 @@ class Config:
     budget: BudgetConfig = field(default_factory=BudgetConfig)
     profile: ProfileConfig = field(default_factory=ProfileConfig)
     seed: int = 0
-    frame: int = 0
+    frame: Any = 0
+    """Frame index, label (``B``) or ``all`` (every frame, one run each)."""
+    frames_dir: str | None = None
+    """Folder of the frame tables (null: the repository's ``data/frames``)."""
     store: str = "results"
     force: bool = False
 
 
-SCENARIOS: dict[str, type] = {"ellipses": EllipsesScenario}
 ESTIMATOR_CONFIGS: dict[str, type] = {
     "optimal": OptimalEstimator,
     "conservative": ConservativeEstimator,

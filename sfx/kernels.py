@@ -85,3 +85,86 @@ def batch_segments_hit_capsules(states, closed, p0, p1, r) -> np.ndarray:
     for n in range(states.shape[0]):
         out[n] = segments_hit_capsules(states[n], closed, p0, p1, r)
     return out
+
+
+@njit(cache=True)
+def _frustum_gap(ax, ay, az, bx, by, bz, t, r0, slope) -> float:
+    """rho(t) - r(z(t)) at parameter t of segment a-b (frustum axis z, radius r0 + slope z)."""
+    x = ax + t * (bx - ax)
+    y = ay + t * (by - ay)
+    z = az + t * (bz - az)
+    return np.sqrt(x * x + y * y) - (r0 + slope * z)
+
+
+@njit(cache=True)
+def segment_hits_frustum(a, b, r0, slope, h) -> bool:
+    """Does segment a-b touch the interior of the solid frustum 0 < z < h, rho < r0 + slope z?
+
+    Exact: on the part of the segment with 0 <= z <= h, f(t) = rho(t) - r(z(t)) is convex
+    (a norm of an affine map minus an affine map), so its minimum is at an end of that
+    part or at a root of f'(t) = 0, which is a quadratic in t. Contact counts as free.
+    """
+    dz = b[2] - a[2]
+    t0, t1 = 0.0, 1.0
+    if dz == 0.0:
+        if not (0.0 < a[2] < h):
+            return False
+    else:
+        ta = (0.0 - a[2]) / dz
+        tb = (h - a[2]) / dz
+        lo = min(ta, tb)
+        hi = max(ta, tb)
+        t0 = max(t0, lo)
+        t1 = min(t1, hi)
+        if t0 > t1:
+            return False
+    ux, uy = a[0], a[1]
+    vx, vy = b[0] - a[0], b[1] - a[1]
+    c1 = slope * dz  # d r(z(t)) / dt
+    w = vx * vx + vy * vy
+    s = ux * vx + uy * vy
+    q = ux * ux + uy * uy
+    best = min(_frustum_gap(a[0], a[1], a[2], b[0], b[1], b[2], t0, r0, slope),
+               _frustum_gap(a[0], a[1], a[2], b[0], b[1], b[2], t1, r0, slope))
+    # stationary points: (s + t w)^2 = c1^2 (q + 2 s t + w t^2)
+    qa = w * w - c1 * c1 * w
+    qb = 2.0 * s * w - 2.0 * c1 * c1 * s
+    qc = s * s - c1 * c1 * q
+    roots = np.empty(2)
+    nr = 0
+    if abs(qa) > 1e-300:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            sq = np.sqrt(disc)
+            roots[0] = (-qb - sq) / (2.0 * qa)
+            roots[1] = (-qb + sq) / (2.0 * qa)
+            nr = 2
+    elif abs(qb) > 1e-300:
+        roots[0] = -qc / qb
+        nr = 1
+    for i in range(nr):
+        t = roots[i]
+        if t0 < t < t1:
+            best = min(best, _frustum_gap(a[0], a[1], a[2], b[0], b[1], b[2], t, r0, slope))
+    # the frustum's interior only: the flat caps at z = 0 and z = h are its boundary
+    if best >= 0.0:
+        return False
+    if t0 == t1:
+        zt = a[2] + t0 * dz
+        return 0.0 < zt < h
+    return True
+
+
+@njit(cache=True)
+def batch_band_hits_frustum(states, closed, r0, slope, h) -> np.ndarray:
+    """For bands ``states`` (N, m, 3): does any segment touch the frustum's interior?"""
+    out = np.zeros(states.shape[0], dtype=np.bool_)
+    for n in range(states.shape[0]):
+        pts = states[n]
+        m = pts.shape[0]
+        k = m if closed else m - 1
+        for i in range(k):
+            if segment_hits_frustum(pts[i], pts[(i + 1) % m], r0, slope, h):
+                out[n] = True
+                break
+    return out

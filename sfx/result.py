@@ -29,6 +29,10 @@ class EscapeResult:
     path : the certified escape path, shape (n, dim), or ``None``.
     planner_overrun : the planner ignored its termination condition and was stopped at
         a hard deadline (see :class:`sfx.planning.PlannerOverrun`); the result stands.
+    frame_label : the frame's label in its scenario ("" if none).
+    reference : the scenario's reference escape energy of this frame (J), if it has one.
+    energy_scale, unit : the scenario's reporting unit: energy / energy_scale in ``unit``
+        (the bowl study: e / (m g) in dm).
     """
 
     scenario: str
@@ -56,6 +60,10 @@ class EscapeResult:
     planner_overrun: bool = False
     config: dict[str, Any] = field(default_factory=dict)
     config_hash: str = ""
+    frame_label: str = ""
+    reference: float | None = None
+    energy_scale: float = 1.0
+    unit: str = "J"
 
     @property
     def found(self) -> bool:
@@ -65,8 +73,11 @@ class EscapeResult:
         lb = ""
         if self.lower_bound is not None:
             lb = f" lower={self.lower_bound:.6g} ({self.lower_bound_kind})"
+        if self.reference is not None and math.isfinite(self.escape_energy) and self.reference > 0:
+            lb += f" reference={self.reference:.6g} J (x{self.escape_energy / self.reference:.4f})"
+        label = f" {self.frame_label}" if self.frame_label else ""
         return (
-            f"{self.scenario}[{self.frame}] {self.estimator}"
+            f"{self.scenario}[{self.frame}{label}] {self.estimator}"
             f"{'/' + self.planner if self.planner else ''} seed={self.seed}: "
             f"escape_energy={self.escape_energy:.6g} J "
             f"({'certified' if self.certified else 'no certified path'}){lb} "

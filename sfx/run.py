@@ -2,6 +2,8 @@
 
     python -m sfx.run scenario=ellipses estimator=optimal planner=bitstar budget.time_s=10 seed=0
     python -m sfx.run -m estimator.gamma=0,0.01,0.1 seed=0,1,2,3      # joblib sweep
+    python -m sfx.run scenario=hook frame=B                            # a frame by label
+    python -m sfx.run scenario=hook frame=all                          # every frame in turn
 
 Each run writes ``result.json`` and ``path.csv`` into its Hydra output folder, appends
 one row to the result store (``store=results``), and prints one summary line. A run
@@ -22,10 +24,10 @@ import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from sfx.config import Config
-from sfx.errors import SfxError
+from sfx.errors import InvalidConfig, SfxError
 from sfx.estimators import Budget, estimate
 from sfx.result import EscapeResult
-from sfx.scenarios import build_problem
+from sfx.scenarios import frame_indices, frames_of, load_scene
 from sfx.store import ResultStore, config_dict, config_key, write_atomic
 
 log = logging.getLogger(__name__)
@@ -43,8 +45,28 @@ def estimator_kwargs(cfg: Config) -> dict:
     return kw
 
 
+def resolve_frame(cfg: Config) -> Config:
+    """``cfg`` with its frame as an index (a label such as ``B`` is looked up), so that
+    ``frame=B`` and ``frame=13`` are the same run in the store."""
+    if cfg.frame == "all":
+        raise InvalidConfig("frame", "all", "one frame here: use run_frames() or the CLI")
+    fs = frames_of(cfg.scenario, cfg.frames_dir)
+    return replace(cfg, frame=fs.index_of(cfg.frame))
+
+
+def run_frames(cfg: Config, output_dir: str | Path | None = None) -> list[EscapeResult]:
+    """Run every frame selected by ``cfg.frame`` (an index, a label or ``all``)."""
+    indices = frame_indices(cfg.scenario, cfg.frame, cfg.frames_dir)
+    out = []
+    for i in indices:
+        sub = None if output_dir is None or len(indices) == 1 else Path(output_dir) / f"frame{i}"
+        out.append(run(replace(cfg, frame=i), sub if sub is not None else output_dir))
+    return out
+
+
 def run(cfg: Config, output_dir: str | Path | None = None) -> EscapeResult:
     """Run (or fetch from the store) the escape-energy estimate of one config."""
+    cfg = resolve_frame(cfg)
     key = config_key(cfg)
     store = ResultStore(cfg.store) if cfg.store else None
     if store is not None:
@@ -56,9 +78,14 @@ def run(cfg: Config, output_dir: str | Path | None = None) -> EscapeResult:
             _write_outputs(hit, output_dir)
             return hit
     kwargs = estimator_kwargs(cfg)  # validates budget and planner before any work
-    problem = build_problem(cfg.scenario, cfg.frame)
-    result = estimate(cfg.estimator.name, problem, **kwargs)
-    result = replace(result, scenario=cfg.scenario.name, config=config_dict(cfg), config_hash=key)
+    scene = load_scene(cfg.scenario, cfg.frame, cfg.frames_dir)
+    try:
+        result = estimate(cfg.estimator.name, scene.problem, **kwargs)
+    finally:
+        scene.close()
+    result = replace(result, scenario=cfg.scenario.name, config=config_dict(cfg), config_hash=key,
+                     frame_label=scene.frame.label, reference=scene.reference,
+                     energy_scale=scene.energy_scale, unit=scene.unit)
     if result.lower_bound_kind == "probabilistic":
         log.warning("lower bound %.6g is probabilistic (binary search's e-), not certified",
                     result.lower_bound)
@@ -90,11 +117,12 @@ def main(dcfg: DictConfig) -> None:
 
     cfg: Config = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
     try:
-        result = run(cfg, HydraConfig.get().runtime.output_dir)
+        results = run_frames(cfg, HydraConfig.get().runtime.output_dir)
     except SfxError as err:
         sys.stderr.write(f"error: {err}\n")
         sys.exit(2)
-    sys.stdout.write(result.summary() + "\n")
+    for result in results:
+        sys.stdout.write(result.summary() + "\n")
     sys.stdout.flush()
 
 

@@ -1,41 +1,87 @@
-"""Scenario builders: a scenario config (and a frame index) in, an EscapeProblem out."""
+"""Scenarios: a scenario config and a frame in, a :class:`Scene` (escape problem) out.
+
+Each scenario lives in ``sfx/scenarios/<name>.py`` and registers a
+:class:`~sfx.scenarios.base.ScenarioSpec` as ``SPEC``; its Hydra config is
+``conf/scenario/<name>.yaml``. Frames are stored under ``data/frames`` (made on first use
+if missing, or by ``nox -s frames``).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import importlib
+import importlib.util
+from pathlib import Path
+from typing import Any
 
-from sfx.config import EllipsesScenario
-from sfx.errors import InvalidConfig, UnknownName
+from sfx.errors import UnknownName
+from sfx.frames import FrameSet, load_or_make
 from sfx.problem import EscapeProblem
-from sfx.scenarios import ellipses
+from sfx.scenarios.base import Camera, ScenarioSpec, Scene
+
+__all__ = [
+    "SCHEMAS",
+    "SPECS",
+    "Camera",
+    "Scene",
+    "ScenarioSpec",
+    "build_problem",
+    "frame_indices",
+    "frames_of",
+    "load_scene",
+    "spec_of",
+]
+
+SCENARIO_MODULES = ("ellipses", "hook", "band", "mask", "fish", "bowl", "tori")
+"""Scenario modules in the order of the paper's table ``tab-scenarios``."""
 
 
-def _build_ellipses(cfg: EllipsesScenario, frame: int) -> EscapeProblem:
-    if frame != 0:
-        raise InvalidConfig("frame", frame, "the ellipses scenario has one frame: 0")
-    if cfg.ellipses is not None:
-        inst = ellipses.check_ellipses(cfg.ellipses)
-    elif cfg.instance == "fixed":
-        inst = ellipses.FIXED_INSTANCE
-    elif cfg.instance == "random":
-        inst = ellipses.random_instance(cfg.instance_seed)
-    elif cfg.instance == "given":
-        raise InvalidConfig("scenario.ellipses", None, "instance=given needs a list of ellipses")
-    else:
-        raise InvalidConfig("scenario.instance", cfg.instance, "one of fixed, random, given")
-    for name in ("mass", "g"):
-        v = getattr(cfg, name)
-        if not v > 0:
-            raise InvalidConfig(f"scenario.{name}", v, "a positive number")
-    return ellipses.make_problem(inst, mass=cfg.mass, g=cfg.g, resolution=cfg.resolution)
+def _discover() -> dict[str, ScenarioSpec]:
+    specs = {}
+    for name in SCENARIO_MODULES:
+        if importlib.util.find_spec(f"sfx.scenarios.{name}") is None:
+            continue
+        spec = importlib.import_module(f"sfx.scenarios.{name}").SPEC
+        specs[spec.name] = spec
+    return specs
 
 
-BUILDERS: dict[str, Callable[..., EscapeProblem]] = {"ellipses": _build_ellipses}
+SPECS: dict[str, ScenarioSpec] = _discover()
+SCHEMAS: dict[str, type] = {name: spec.schema for name, spec in SPECS.items()}
 
 
-def build_problem(cfg: object, frame: int = 0) -> EscapeProblem:
+def spec_of(cfg: Any) -> ScenarioSpec:
+    name = cfg if isinstance(cfg, str) else getattr(cfg, "name", None)
+    if name not in SPECS:
+        raise UnknownName("scenario", name, SPECS)
+    return SPECS[name]
+
+
+def frames_of(cfg: Any, frames_dir: str | Path | None = None) -> FrameSet:
+    """The frame sequence of the scenario config ``cfg`` (made and stored if missing)."""
+    spec = spec_of(cfg)
+    if not spec.stored:
+        return spec.make_frames(cfg)
+    return load_or_make(spec.name, spec.frame_params(cfg), lambda: spec.make_frames(cfg),
+                        frames_dir)
+
+
+def frame_indices(cfg: Any, frame: int | str = "all",
+                  frames_dir: str | Path | None = None) -> list[int]:
+    """Indices selected by ``frame``: an index, a label, or ``all``."""
+    fs = frames_of(cfg, frames_dir)
+    if frame == "all":
+        return list(range(len(fs)))
+    return [fs.index_of(frame)]
+
+
+def load_scene(cfg: Any, frame: int | str = 0, frames_dir: str | Path | None = None) -> Scene:
+    """The :class:`Scene` of ``cfg`` at ``frame`` (index or label)."""
+    spec = spec_of(cfg)
+    fs = frames_of(cfg, frames_dir)
+    return spec.build(cfg, fs[fs.index_of(frame)])
+
+
+def build_problem(cfg: Any, frame: int | str = 0,
+                  frames_dir: str | Path | None = None) -> EscapeProblem:
     """The escape problem of ``cfg`` (a scenario dataclass) at ``frame``."""
-    name = getattr(cfg, "name", None)
-    if name not in BUILDERS:
-        raise UnknownName("scenario", name, BUILDERS)
-    return BUILDERS[name](cfg, frame)
+    return load_scene(cfg, frame, frames_dir).problem

@@ -9,12 +9,15 @@ closure of the free space is free, as in Sec. III).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from sfx.errors import InvalidConfig
+from sfx.frames import Frame, FrameSet
 from sfx.models import PointMass
 from sfx.problem import EscapeProblem, GoalRegion
+from sfx.scenarios.base import ScenarioSpec, Scene
 
 FIXED_INSTANCE: tuple[tuple[float, float, float, float], ...] = (
     (0.2, 0.0, 0.05, 0.6),
@@ -173,3 +176,66 @@ def make_problem(
     )
 
 
+
+
+@dataclass
+class EllipsesScenario:
+    """The 2D benchmark of the appendix (point mass among ellipses, E = m g y).
+
+    Attributes
+    ----------
+    instance : ``fixed`` (the instance of figure app-varying-gammas, escape energy
+        0.85 J), ``random`` (drawn from ``instance_seed``), or ``given`` (``ellipses``).
+    ellipses : rows ``[cx, cy, rx, ry]`` in metres; setting it implies ``given``.
+    mass : kg; ``g`` : m/s^2 (``m g = 1`` in the paper).
+    resolution : certificate step in metres (null: a quarter of the thinnest ellipse);
+        edges are tested exactly.
+    """
+
+    name: str = "ellipses"
+    instance: str = "fixed"
+    instance_seed: int = 0
+    ellipses: list[list[float]] | None = None
+    mass: float = 1.0
+    g: float = 1.0
+    resolution: float | None = None
+
+
+def _frames(cfg: EllipsesScenario) -> FrameSet:
+    return FrameSet("ellipses", [Frame(0, "", np.asarray(START, float))],
+                    meta={"how": "one frame: the start (0, 0) of the appendix"}, coords=["x", "y"])
+
+
+def _build(cfg: EllipsesScenario, frame: Frame) -> Scene:
+    if cfg.ellipses is not None:
+        inst = check_ellipses(cfg.ellipses)
+    elif cfg.instance == "fixed":
+        inst = np.asarray(FIXED_INSTANCE)
+    elif cfg.instance == "random":
+        inst = random_instance(cfg.instance_seed)
+    elif cfg.instance == "given":
+        raise InvalidConfig("scenario.ellipses", None, "instance=given needs a list of ellipses")
+    else:
+        raise InvalidConfig("scenario.instance", cfg.instance, "one of fixed, random, given")
+    for name in ("mass", "g"):
+        v = getattr(cfg, name)
+        if not v > 0:
+            raise InvalidConfig(f"scenario.{name}", v, "a positive number")
+    problem = make_problem(inst, mass=cfg.mass, g=cfg.g, resolution=cfg.resolution)
+    fixed = cfg.ellipses is None and cfg.instance == "fixed"
+    return Scene(
+        problem=problem, world=None, frame=frame,
+        reference=FIXED_INSTANCE_ESCAPE_ENERGY * cfg.mass * cfg.g if fixed else None,
+        reference_note="exact: the top of the third ellipse" if fixed else "",
+    )
+
+
+SPEC = ScenarioSpec(
+    name="ellipses",
+    schema=EllipsesScenario,
+    make_frames=_frames,
+    build=_build,
+    frame_params=lambda cfg: {},
+    description="appendix 2D benchmark: point mass among axis-aligned ellipses",
+    stored=False,
+)

@@ -1,0 +1,238 @@
+"""Elastic band around a conical frustum: a hair tie on a wrist (figure ``fig-quan`` iv).
+
+Geometry (sizes of the published model): a solid frustum about the z axis standing on the
+floor ``z = 0``, radius ``r_b = 0.199`` m at its base, ``r_t = 0.2717`` m at its top,
+height ``h = 0.406`` m. The floor is the lower bound ``z >= 0`` of every band point, so a
+band cannot pass under the frustum: it escapes over the wide top end only.
+
+Object: a closed band of ``n_b`` points (``3 n_b`` DoF), stiffness ``k = n_b`` per spring,
+rest length ``L = 2 r_1 tan(pi / n_b)`` with ``r_1 = 0.21`` m: relaxed, the band is the
+regular ``n_b``-gon circumscribing a circle of radius ``r_1``.
+
+Frames: one per ``n_b`` (3..9 by default, labels ``n3`` ... ``n9``): the relaxed polygon
+around the frustum at ``start_height`` (where the frustum is narrower than ``r_1``, so the
+start is free and ``E(x_init) = 0``). No simulation is needed: the relaxed polygon is the
+resting state.
+
+Reference: to pass the top rim the band must enclose the disc of radius ``r_t``; the
+shortest polygons doing so are the regular ``n_b``-gons circumscribing it, with sides
+``s_2 = 2 r_t tan(pi / n_b)``, and the energy is convex in the side lengths, so
+``e = 1/2 k n_b (s_2 - s_1)^2`` with ``s_1 = L`` (the paper's reference).
+
+Collision tests are exact and analytic (:func:`sfx.kernels.batch_band_hits_frustum`:
+the gap between a segment and the frustum's surface is convex along the segment). The
+pybullet world of a Scene (pictures, cross-checks) holds a 64-sided convex hull that
+circumscribes the frustum.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sfx.errors import InvalidConfig
+from sfx.frames import Frame, FrameSet
+from sfx.geometry import Box, Mesh, Pose
+from sfx.kernels import batch_band_hits_frustum
+from sfx.models import Band
+from sfx.problem import EscapeProblem, GoalRegion
+from sfx.scenarios.base import Camera, ScenarioSpec, Scene
+
+PAPER_RELATIVE_ERROR = {3: 0.15, 4: 0.48, 5: 0.94, 6: 1.58, 7: 2.70, 8: 3.39, 9: 5.80}
+"""The paper's relative error of BIT* against the reference at 300 s, per n_b."""
+
+
+@dataclass
+class BandScenario:
+    """Closed elastic band around a frustum (hair tie on a wrist).
+
+    Attributes
+    ----------
+    n_points : the band sizes n_b, one frame each (>= 3).
+    base_radius, top_radius, height : the frustum (m); the top is the wide end.
+    rest_radius : r_1 (m): the relaxed band circumscribes a circle of this radius.
+    stiffness : spring constant per spring (N/m); null: k = n_b as in the paper.
+    start_height : height of the start polygon above the floor (m).
+    goal_gap, goal_depth : the goal box starts ``goal_gap`` above the top and is
+        ``goal_depth`` deep (m); goal bands are relaxed (E = 0).
+    margin : room around the band's start polygon in the bounds (m).
+    resolution : largest move of any band point between checked states of an edge (m).
+    """
+
+    name: str = "band"
+    n_points: list[int] = field(default_factory=lambda: [3, 4, 5, 6, 7, 8, 9])
+    base_radius: float = 0.199
+    top_radius: float = 0.2717
+    height: float = 0.406
+    rest_radius: float = 0.21
+    stiffness: float | None = None
+    start_height: float = 0.02
+    goal_gap: float = 0.05
+    goal_depth: float = 0.2
+    margin: float = 0.12
+    resolution: float = 0.005
+
+
+def _check(cfg: BandScenario) -> None:
+    for f in ("base_radius", "top_radius", "height", "rest_radius", "start_height",
+              "goal_gap", "goal_depth", "margin", "resolution"):
+        v = getattr(cfg, f)
+        if not (isinstance(v, int | float) and v > 0 and math.isfinite(v)):
+            raise InvalidConfig(f"scenario.{f}", v, "a positive number of metres")
+    if cfg.stiffness is not None and not cfg.stiffness > 0:
+        raise InvalidConfig("scenario.stiffness", cfg.stiffness, "a positive number or null")
+    if not cfg.n_points or any(int(n) != n or n < 3 for n in cfg.n_points):
+        raise InvalidConfig("scenario.n_points", cfg.n_points, "a non-empty list of integers >= 3")
+    if cfg.start_height >= cfg.height:
+        raise InvalidConfig("scenario.start_height", cfg.start_height,
+                            f"below the frustum's top (height = {cfg.height})")
+    if radius_at(cfg, cfg.start_height) >= cfg.rest_radius:
+        raise InvalidConfig(
+            "scenario.start_height", cfg.start_height,
+            f"a height where the frustum is narrower than rest_radius = {cfg.rest_radius} "
+            f"(there it is {radius_at(cfg, cfg.start_height):.4g} m)",
+        )
+
+
+def radius_at(cfg: BandScenario, z: float) -> float:
+    return cfg.base_radius + (cfg.top_radius - cfg.base_radius) * z / cfg.height
+
+
+def rest_length(cfg: BandScenario, n: int) -> float:
+    return 2.0 * cfg.rest_radius * math.tan(math.pi / n)
+
+
+def stiffness(cfg: BandScenario, n: int) -> float:
+    return float(n) if cfg.stiffness is None else float(cfg.stiffness)
+
+
+def reference_energy(cfg: BandScenario, n: int) -> float:
+    """E = 1/2 k n_b (s_2 - s_1)^2, s = 2 r tan(pi / n_b)."""
+    s1 = rest_length(cfg, n)
+    s2 = 2.0 * cfg.top_radius * math.tan(math.pi / n)
+    return 0.5 * stiffness(cfg, n) * n * (s2 - s1) ** 2
+
+
+def polygon(n: int, inradius: float, z: float, phase: float = 0.0) -> np.ndarray:
+    """The regular n-gon circumscribing the circle of ``inradius`` at height z, (n, 3)."""
+    rho = inradius / math.cos(math.pi / n)
+    phi = phase + 2.0 * math.pi * np.arange(n) / n
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), np.full(n, z)], axis=1)
+
+
+class FrustumWorld:
+    """Exact band-vs-frustum tests (the floor is the bounds' ``z >= 0``)."""
+
+    def __init__(self, cfg: BandScenario, model: Band) -> None:
+        self.r0 = float(cfg.base_radius)
+        self.slope = float((cfg.top_radius - cfg.base_radius) / cfg.height)
+        self.h = float(cfg.height)
+        self.model = model
+        self.n_queries = 0
+        self._min_feature = float(min(cfg.base_radius, cfg.height))
+
+    @property
+    def min_feature(self) -> float:
+        return self._min_feature
+
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
+        return None
+
+    def in_collision(self, x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(np.asarray(x, float))
+        self.n_queries += len(x)
+        pts = np.ascontiguousarray(self.model.points(x))
+        return batch_band_hits_frustum(pts, self.model.closed, self.r0, self.slope, self.h)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def frustum_mesh(cfg: BandScenario, sides: int = 64) -> Mesh:
+    """A convex hull with ``sides`` facets circumscribing the frustum (for pybullet)."""
+    phi = 2.0 * math.pi * (np.arange(sides) + 0.5) / sides
+    out = 1.0 / math.cos(math.pi / sides)
+    rings = [np.stack([r * out * np.cos(phi), r * out * np.sin(phi), np.full(sides, z)], 1)
+             for r, z in ((cfg.base_radius, 0.0), (cfg.top_radius, cfg.height))]
+    v = np.concatenate(rings)
+    faces = [[0, i + 1, i] for i in range(1, sides - 1)]  # outward normals: -z at the base
+    faces += [[sides, sides + i, sides + i + 1] for i in range(1, sides - 1)]
+    for i in range(sides):
+        j = (i + 1) % sides
+        faces += [[i, j, sides + j], [i, sides + j, sides + i]]
+    return Mesh(v, np.asarray(faces, dtype=np.int64))
+
+
+def _frames(cfg: BandScenario) -> FrameSet:
+    _check(cfg)
+    frames = [
+        Frame(i, f"n{n}", polygon(n, cfg.rest_radius, cfg.start_height).reshape(-1),
+              params={"n_points": float(n)})
+        for i, n in enumerate(cfg.n_points)
+    ]
+    return FrameSet("band", frames, meta={
+        "how": "the relaxed regular polygon (inradius rest_radius) at start_height; no "
+               "simulation needed (it is the resting state)",
+        "generator": "sfx.scenarios.band",
+    })
+
+
+def build_world(cfg: BandScenario):
+    """The pybullet world of the frustum (pictures and cross-checks)."""
+    from sfx.world import CollisionWorld
+
+    world = CollisionWorld()
+    world.add_obstacle([frustum_mesh(cfg)], name="frustum", color=(0.85, 0.7, 0.55, 1.0))
+    world.add_obstacle([Box((0.8, 0.8, 0.01), pose=Pose((0.0, 0.0, -0.01)))], name="floor",
+                       color=(0.6, 0.6, 0.6, 1.0))
+    return world
+
+
+def make_problem(cfg: BandScenario, n: int, start: np.ndarray) -> EscapeProblem:
+    model = Band(n_points=n, stiffness=stiffness(cfg, n), rest_lengths=rest_length(cfg, n),
+                 closed=True)
+    reach = cfg.top_radius / math.cos(math.pi / n) + cfg.margin
+    top = cfg.height + cfg.goal_gap + cfg.goal_depth + cfg.margin
+    low = np.tile([-reach, -reach, 0.0], n)
+    high = np.tile([reach, reach, top], n)
+    g_lo = (-0.5 * reach, -0.5 * reach, cfg.height + cfg.goal_gap)
+    g_hi = (0.5 * reach, 0.5 * reach, cfg.height + cfg.goal_gap + cfg.goal_depth)
+    return EscapeProblem(
+        model=model,
+        collision=FrustumWorld(cfg, model),
+        low=low,
+        high=high,
+        start=start,
+        goal=GoalRegion(low=g_lo, high=g_hi),
+        resolution=cfg.resolution,
+        name=f"band n_b={n}",
+    )
+
+
+def _build(cfg: BandScenario, frame: Frame) -> Scene:
+    _check(cfg)
+    n = int(frame.params["n_points"])
+    problem = make_problem(cfg, n, frame.object)
+    return Scene(
+        problem=problem,
+        world=build_world(cfg),
+        frame=frame,
+        reference=reference_energy(cfg, n),
+        reference_note="exact: the band stretched to the regular polygon around the top rim "
+                       "(1/2 k n_b (s2 - s1)^2)",
+        camera=Camera(target=(0.0, 0.0, 0.2), distance=1.4, yaw=30.0, pitch=-30.0),
+        info={"n_points": n, "paper_relative_error": PAPER_RELATIVE_ERROR.get(n)},
+    )
+
+
+SPEC = ScenarioSpec(
+    name="band",
+    schema=BandScenario,
+    make_frames=_frames,
+    build=_build,
+    frame_params=lambda cfg: {"n_points": list(cfg.n_points), "rest_radius": cfg.rest_radius,
+                              "start_height": cfg.start_height},
+    description="closed elastic band around a conical frustum (hair tie on a wrist)",
+)
