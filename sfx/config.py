@@ -34,6 +34,8 @@ class OptimalEstimator:
 
     name: str = "optimal"
     gamma: float = 0.0
+    refine: float = 0.0
+    """Fraction of the budget spent lowering the found path's bottleneck (0: off)."""
 
 
 @dataclass

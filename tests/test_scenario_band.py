@@ -129,3 +129,30 @@ def test_bitstar_certifies_a_bound_at_or_above_the_exact_value(cfg):
     assert math.isfinite(r.escape_energy)
     assert r.escape_energy >= scene.reference * (1 - 1e-6)
     assert r.escape_energy < 10 * scene.reference
+
+
+def test_refinement_lowers_a_poor_path_towards_but_never_below_the_exact_value():
+    from sfx.refine import refine_bottleneck
+
+    cfg = BandScenario()
+    scene = load_scene(compose(["scenario=band"]).scenario, "n4")
+    p = scene.problem
+    # a poor path: the band slid up 3 cm looser than needed, then off the top
+    zs = np.linspace(cfg.start_height, cfg.height, 20)
+    r = [max(cfg.rest_radius, cfg.base_radius + (cfg.top_radius - cfg.base_radius) * z
+             / cfg.height) + 0.03 for z in zs]
+    path = [p.start] + [polygon(4, ri, z).reshape(-1) for ri, z in zip(r, zs, strict=True)]
+    top = cfg.height + cfg.goal_gap + 0.05
+    path += [polygon(4, cfg.top_radius + 0.03, top).reshape(-1), polygon(4, 0.05, top).reshape(-1)]
+    before = p.certify(np.array(path))
+    assert before.valid
+    assert before.cost > 1.5 * scene.reference
+    out = refine_bottleneck(p, np.array(path), time_s=60.0, seed=0, iterations=1500)
+    after = p.certify(out.path)
+    scene.close()
+    assert after.valid, after.failure
+    assert scene.reference * (1 - 1e-9) <= after.cost < 0.5 * (before.cost + scene.reference)
+    assert out.accepted > 0
+    assert np.allclose(out.path[0], p.start)
+    again = refine_bottleneck(p, np.array(path), time_s=60.0, seed=0, iterations=1500)
+    assert np.array_equal(again.path, out.path)  # an iteration budget is deterministic

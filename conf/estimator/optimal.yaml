@@ -4,3 +4,4 @@ defaults:
   - _self_
 name: optimal
 gamma: 0.0
+refine: 0.0   # fraction of the budget lowering the found path's bottleneck (0: planner only)

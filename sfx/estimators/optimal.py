@@ -21,6 +21,7 @@ def optimal(
     seed: int = 0,
     gamma: float = 0.0,
     prune_sublevel: bool = True,
+    refine: float = 0.0,
     frame: int = 0,
 ) -> EscapeResult:
     """Minimise the max-energy cost (hybrid with path length when ``gamma > 0``).
@@ -31,32 +32,45 @@ def optimal(
     gamma : mixture parameter of the hybrid cost c_e + gamma c_l (0: energy only).
     prune_sublevel : restrict sampling to the sublevel set of the best path so far
         (:func:`sfx.planning.plan`); False runs the plain planner.
+    refine : fraction of the budget (0..1) spent lowering the found path's bottleneck by
+        local moves (:func:`sfx.refine.refine_bottleneck`) once the planner has a path;
+        0 runs the planner alone (the paper's method).
     """
     planner_spec(planner, optimizing=True)
     if not (gamma >= 0 and math.isfinite(gamma)):
         raise InvalidConfig("estimator.gamma", gamma, "a finite number >= 0")
+    if not (0.0 <= refine < 1.0):
+        raise InvalidConfig("estimator.refine", refine, "a fraction of the budget in [0, 1)")
     budget = budget or Budget()
+    iterations = budget.iterations
+    refine_its = None
+    if iterations is not None and refine > 0:  # deterministic split of an iteration budget
+        refine_its = int(round(refine * iterations))
+        iterations = max(1, iterations - refine_its)
     out = plan(
         problem,
         planner,
         settings or PlannerSettings(),
-        budget.time_s,
-        iterations=budget.iterations,
+        budget.time_s * (1.0 - refine),
+        iterations=iterations,
         objective="energy",
         gamma=gamma,
         seed=seed,
         trace_interval_s=budget.trace_interval_s,
         prune_sublevel=prune_sublevel,
     )
+    path, trace, wall = out.path, list(out.trace), out.wall_time_s
+    if refine > 0 and path is not None:
+        path, wall = _refined(problem, path, budget.time_s - wall, refine_its, seed, trace, wall)
     result = certified_result(
         problem,
-        out.path,
+        path,
         estimator="optimal",
         planner=planner,
         seed=seed,
         counters=out.counters,
-        wall_time_s=out.wall_time_s,
-        trace=out.trace,
+        wall_time_s=wall,
+        trace=trace,
         iterations=out.iterations,
         planner_cost=out.planner_cost,
         gamma=gamma,
@@ -64,3 +78,19 @@ def optimal(
     )
     result.planner_overrun = out.overrun
     return result
+
+
+def _refined(problem: EscapeProblem, path, time_s: float, iterations: int | None, seed: int,
+             trace: list, wall: float):
+    """The better certified path of ``path`` and its refinement; the trace gets a row."""
+    from sfx.refine import refine_bottleneck
+
+    cert = problem.certify(path)
+    ref = refine_bottleneck(problem, path, max(time_s, 0.0), seed=seed, iterations=iterations)
+    new = problem.certify(ref.path)
+    wall += ref.wall_time_s
+    if new.valid and (not cert.valid or new.cost < cert.cost):
+        its = trace[-1][1] if trace else 0
+        trace.append((wall, its, new.cost))
+        return ref.path, wall
+    return path, wall
