@@ -36,6 +36,8 @@ class OptimalEstimator:
     gamma: float = 0.0
     refine: float = 0.0
     """Fraction of the budget spent lowering the found path's bottleneck (0: off)."""
+    seed_path: bool = False
+    """Start from the best certified lift / stretch-and-lift seed path (sfx.seeds)."""
 
 
 @dataclass

@@ -394,6 +394,7 @@ def plan(
     counters: Counters | None = None,
     stop: Callable[[float], bool] | None = None,
     prune_sublevel: bool = False,
+    initial_path: np.ndarray | None = None,
 ) -> PlanOutcome:
     """Run one OMPL planner on a problem.
 
@@ -408,6 +409,8 @@ def plan(
         E(x_init) + c as invalid. No such state lies on a better path (every cost is at
         least the energy cost), so optimality is kept while samples concentrate in the
         sublevel set X_c(x_init) of Eq. 3 (an informed sampler for the max-energy cost).
+    initial_path : a path known before planning (e.g. :func:`sfx.seeds.best_seed`); if it
+        passes the certificate it is the bound to beat from the start.
 
     The seed is set through ``ompl.util.RNG.setSeed`` before any OMPL sampler exists.
     """
@@ -450,6 +453,17 @@ def plan(
     has_best = hasattr(pl, "bestCost") and obj is not None
     state = {"n": 0, "next": 0.0, "best": math.inf}
     kept: dict[str, object] = {"path": None, "cost": math.inf}
+    if initial_path is not None:
+        # a certified path known before planning (a seed): the bound to beat, and with
+        # sublevel pruning the planner samples below it from the start
+        cert = problem.certify(initial_path)
+        if cert.valid:
+            c = cert.cost + gamma * path_length(initial_path)
+            kept["path"], kept["cost"] = np.asarray(initial_path), c
+            state["best"] = c
+            trace.append((0.0, 0, c))
+            if prune_sublevel:
+                vc.energy_limit = mv.energy_limit = min(energy_limit, c)
     t0 = time.perf_counter()
     deadline = t0 + time_s
     # with an iteration budget, sample the trace by iterations so runs are deterministic

@@ -156,3 +156,20 @@ def test_refinement_lowers_a_poor_path_towards_but_never_below_the_exact_value()
     assert np.allclose(out.path[0], p.start)
     again = refine_bottleneck(p, np.array(path), time_s=60.0, seed=0, iterations=1500)
     assert np.array_equal(again.path, out.path)  # an iteration budget is deterministic
+
+
+def test_seed_path_gives_a_certified_start_bound_where_bitstar_finds_nothing_fast(cfg):
+    from sfx.estimators import Budget, estimate
+    from sfx.seeds import best_seed
+
+    scene = load_scene(cfg, "n9")
+    p = scene.problem
+    path = best_seed(p, seed=0)
+    assert path is not None
+    cert = p.certify(path)
+    assert cert.valid
+    assert scene.reference <= cert.cost < 5 * scene.reference
+    r = estimate("optimal", p, budget=Budget(time_s=1.0), seed=0, seed_path=True)
+    scene.close()
+    assert r.certified
+    assert scene.reference <= r.escape_energy <= cert.cost + 1e-12

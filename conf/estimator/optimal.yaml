@@ -5,3 +5,4 @@ defaults:
 name: optimal
 gamma: 0.0
 refine: 0.0   # fraction of the budget lowering the found path's bottleneck (0: planner only)
+seed_path: false   # true: start from the best certified lift / stretch-and-lift seed path

@@ -22,6 +22,7 @@ def optimal(
     gamma: float = 0.0,
     prune_sublevel: bool = True,
     refine: float = 0.0,
+    seed_path: bool = False,
     frame: int = 0,
 ) -> EscapeResult:
     """Minimise the max-energy cost (hybrid with path length when ``gamma > 0``).
@@ -35,6 +36,8 @@ def optimal(
     refine : fraction of the budget (0..1) spent lowering the found path's bottleneck by
         local moves (:func:`sfx.refine.refine_bottleneck`) once the planner has a path;
         0 runs the planner alone (the paper's method).
+    seed_path : start the planner from the best certified seed path of
+        :func:`sfx.seeds.best_seed` (lift / stretch-and-lift motions), if one is valid.
     """
     planner_spec(planner, optimizing=True)
     if not (gamma >= 0 and math.isfinite(gamma)):
@@ -47,6 +50,11 @@ def optimal(
     if iterations is not None and refine > 0:  # deterministic split of an iteration budget
         refine_its = int(round(refine * iterations))
         iterations = max(1, iterations - refine_its)
+    initial = None
+    if seed_path:
+        from sfx.seeds import best_seed
+
+        initial = best_seed(problem, seed=seed)
     out = plan(
         problem,
         planner,
@@ -58,6 +66,7 @@ def optimal(
         seed=seed,
         trace_interval_s=budget.trace_interval_s,
         prune_sublevel=prune_sublevel,
+        initial_path=initial,
     )
     path, trace, wall = out.path, list(out.trace), out.wall_time_s
     if refine > 0 and path is not None:

@@ -1,0 +1,71 @@
+"""Seed paths: simple escape motions that give a planner a first certified bound.
+
+In high dimensions (a band of 9 points: 27 DoF) a sampling planner may find no path at
+all within its budget, although escaping is easy for a person: stretch the band, lift it
+over the end, let go. The seeds here are such motions, built from the model's own
+interpolation and checked like any path (dense certificate); a seed that collides is
+dropped. They are a starting bound only: the planner (with sublevel pruning) and the
+refinement (:mod:`sfx.refine`) then lower it.
+
+* every model: the straight edge from x_init to goal states;
+* rigid bodies, chains and point masses: lift straight up to the top of the bounds, move
+  across above the goal, and come down into it;
+* closed bands: scale the band about its centroid by 1.25-3x, carry it to the goal box,
+  and shrink it into a goal state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sfx.problem import EscapeProblem
+
+SCALES = (1.25, 1.5, 2.0, 3.0)
+
+
+def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    out = []
+    for _ in range(50 * n):
+        g = problem.model.sample_goal(rng, np.asarray(problem.goal.low),
+                                      np.asarray(problem.goal.high))
+        if problem.valid_one(g):
+            out.append(g)
+            if len(out) == n:
+                break
+    return out
+
+
+def candidates(problem: EscapeProblem, rng: np.random.Generator, n_goals: int = 4):
+    """Candidate seed paths (arrays of waypoints), not yet checked."""
+    m, x0 = problem.model, problem.start
+    for g in _goal_states(problem, rng, n_goals):
+        yield np.stack([x0, g])
+        if m.kind in ("rigid", "chain", "point"):
+            up = 2 if m.kind != "point" else m.dim - 1
+            top = problem.high[list(problem.model.bounded_indices).index(up)]
+            for frac in (0.5, 0.8, 0.98):
+                z = x0[up] + frac * (top - x0[up])
+                a, b = x0.copy(), g.copy()
+                a[up] = b[up] = max(z, x0[up], g[up])
+                yield np.stack([x0, a, b, g])
+        elif m.kind == "band" and m.closed:
+            p0 = m.points(x0)
+            c0 = p0.mean(axis=0)
+            cg = m.points(g).mean(axis=0)
+            for s in SCALES:
+                big = c0 + s * (p0 - c0)
+                lifted = big + np.array([0.0, 0.0, cg[2] - c0[2]])
+                yield np.stack([x0, big.reshape(-1), lifted.reshape(-1), g])
+
+
+def best_seed(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> np.ndarray | None:
+    """The candidate seed path with the lowest certified cost, or None if none is valid."""
+    rng = np.random.default_rng(seed)
+    best, best_cost = None, np.inf
+    for path in candidates(problem, rng, n_goals):
+        if not problem.in_bounds(path).all():
+            continue
+        cert = problem.certify(path)
+        if cert.valid and cert.cost < best_cost:
+            best, best_cost = path, cert.cost
+    return best
