@@ -180,13 +180,17 @@ class RigidBody:
     bounded_indices = np.arange(3)
     edge_max_at_endpoints = True  # z_com is linear in t (positions interpolate linearly)
 
+    def __post_init__(self) -> None:
+        # cached: displacement() needs it on every edge of the planners' hot path
+        object.__setattr__(self, "_radius", bounding_radius(list(self.shapes)))
+
     @property
     def dim(self) -> int:
         return 7
 
     @property
     def radius(self) -> float:
-        return bounding_radius(list(self.shapes))
+        return self._radius
 
     def energy(self, x: np.ndarray) -> np.ndarray:
         return self.mass * self.g * np.asarray(x)[..., 2]

@@ -108,6 +108,13 @@ def render(
     model = scene.problem.model
     x = scene.problem.start if x is None else np.asarray(x, float)
     bodies: list[int] = []
+    kw = world._kw()
+    # the checkers' query bodies sit at their last queried pose: park them out of view
+    # (every query sets their pose first)
+    for i in range(pb.getNumBodies(**kw)):
+        b = pb.getBodyUniqueId(i, **kw)
+        if b not in world.obstacles:
+            pb.resetBasePositionAndOrientation(b, (1e6, 1e6, 1e6 + 10.0 * i), (0, 0, 0, 1), **kw)
     try:
         for part in object_shapes(model, x):
             bodies += _add_visual(world, part, OBJECT_RGBA)
@@ -127,7 +134,7 @@ def render(
         return world.render(cam.target, cam.distance, cam.yaw, cam.pitch, width, height)
     finally:
         for b in bodies:
-            pb.removeBody(b, **world._kw())
+            pb.removeBody(b, **kw)
 
 
 def _resample(model, path: np.ndarray, n: int) -> np.ndarray:
