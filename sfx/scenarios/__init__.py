@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import logging
 from pathlib import Path
 from typing import Any
 
-from sfx.errors import UnknownName
+from sfx.errors import InvalidConfig, UnknownName
 from sfx.frames import FrameSet, load_or_make
 from sfx.problem import EscapeProblem
 from sfx.scenarios.base import Camera, ScenarioSpec, Scene
@@ -31,8 +32,14 @@ __all__ = [
     "spec_of",
 ]
 
+log = logging.getLogger(__name__)
+
 SCENARIO_MODULES = ("ellipses", "hook", "band", "mask", "fish", "bowl", "tori")
 """Scenario modules in the order of the paper's table ``tab-scenarios``."""
+
+
+BROKEN: dict[str, str] = {}
+"""Scenario modules that failed to import, with the error (the tests require none)."""
 
 
 def _discover() -> dict[str, ScenarioSpec]:
@@ -40,7 +47,12 @@ def _discover() -> dict[str, ScenarioSpec]:
     for name in SCENARIO_MODULES:
         if importlib.util.find_spec(f"sfx.scenarios.{name}") is None:
             continue
-        spec = importlib.import_module(f"sfx.scenarios.{name}").SPEC
+        try:
+            spec = importlib.import_module(f"sfx.scenarios.{name}").SPEC
+        except Exception as err:  # noqa: BLE001 - one broken scenario must not hide the rest
+            BROKEN[name] = f"{type(err).__name__}: {err}"
+            log.error("scenario %s failed to import: %s", name, BROKEN[name])
+            continue
         specs[spec.name] = spec
     return specs
 
@@ -51,6 +63,8 @@ SCHEMAS: dict[str, type] = {name: spec.schema for name, spec in SPECS.items()}
 
 def spec_of(cfg: Any) -> ScenarioSpec:
     name = cfg if isinstance(cfg, str) else getattr(cfg, "name", None)
+    if name in BROKEN:
+        raise InvalidConfig("scenario", name, f"a scenario that imports: {BROKEN[name]}")
     if name not in SPECS:
         raise UnknownName("scenario", name, SPECS)
     return SPECS[name]
