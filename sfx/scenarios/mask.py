@@ -1,0 +1,499 @@
+"""The mask scenario (figure ``fig-qual`` top): a mask strap hooked behind an ear.
+
+Object: an open elastic strap (:class:`sfx.models.Band`, Eq. 2, elastic energy only),
+6 free points between two ends fixed at the mask edge (18 DoF), k = 1.6 N/m on all seven
+springs, rest lengths [0.5, 0.05, 0.05, 0.1, 0.1, 0.1, 0.52] m (design.md). A strap is in
+collision when any of its seven segments (those to the fixed ends too) touches an obstacle.
+
+Axes: x forward (to the face), y out of the side of the head, z up; metres, at the scale
+of the published model (the ear ~0.32 x 0.57 m, about 9 times a real one).
+
+Geometry (one sphere and capsules, built in code):
+
+* head: a sphere of radius 1.2 centred at (-0.1, -1.2, 0), tangent to y = 0 near the ear
+  (flatter than a real head, so the strap's long straight segments clear the cheek).
+* ear: a D-shaped flap attached to the head along its straight front edge, the root (a
+  capsule of r 0.05 on the axis x = 0.08, y = -0.04, sunk into the head, z in
+  [-0.22, 0.25]). The rim (16 capsules, r 0.04) runs behind it along (0.08 - 0.235 cos p,
+  -0.04 + 0.305 cos p, 0.015 + 0.235 sin p), p in [-pi/2, pi/2]: the flap flares back and
+  out, 0.3 off the head at the back. Horizontal ribs (r 0.035) from the root axis to the
+  11 middle rim joints close it (neighbours overlap: no segment passes through; near the
+  top and bottom root and rim overlap by themselves). Box 0.325 front-back x 0.57 tall x
+  0.395 across (published: ~0.32 x 0.57 x 0.56). The strap sits in the wedge between the
+  flap and the head.
+* mask edge: the strap's ends are fixed at (0.62, -0.17, +-0.36), 0.13 off the cheek in
+  front of the ear. The mask does not move (held, as in the paper); it and the hand are
+  not obstacles.
+
+Collision: :class:`StrapWorld`, the exact segment-capsule test of
+:class:`sfx.analytic.CapsuleWorld` with a faster kernel (~1.5 us per strap). The Scene's
+pybullet world holds the same shapes (pictures, cross-checks in the tests).
+
+Frames (deterministic, no random numbers): a quasi-static overdamped gradient flow
+x <- x - a grad F, F = E_b + a contact penalty 1/2 k_c max(r + skin - d, 0)^2 over every
+segment-capsule pair (d their distance; the 0.035 m skin, a strap's half-thickness at
+this scale, keeps frames collision-free). Two fingers hold points 1 and 6 and carry them
+(frames evenly along their paths, the other points following and settling) from beside
+the face, strap slack, back past the outside of the ear (one finger above it, one below)
+and in behind it. Then the strap is released and contracts into the wedge; released
+frames are taken after growing numbers of steps, until it is at rest. Each frame records
+its start energy ``energy`` (J) and ``removal_bound`` (J, :func:`removal_bound`): a
+certified upper bound from a scripted removal, 0 until the strap is hooked.
+
+Goal ("the strap relaxed away from the head"; as in the paper, zero energy, from where the
+mask can be taken away without stretching): all free points in a 0.08 m box around
+(0.6, 0, 0), in front of the ear and >= 0.13 m off the cheek, with E = 0. Without gravity
+the "goal below the obstacles" rule does not apply. No closed-form reference exists.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from sfx.analytic import CapsuleWorld
+from sfx.errors import InvalidConfig
+from sfx.frames import Frame, FrameSet
+from sfx.geometry import Capsule, Pose, Sphere, quat_from_z_to
+from sfx.models import Band
+from sfx.problem import EscapeProblem, GoalRegion, default_resolution
+from sfx.scenarios.base import Camera, ScenarioSpec, Scene
+from sfx.world import CollisionWorld
+
+REST_LENGTHS = (0.5, 0.05, 0.05, 0.1, 0.1, 0.1, 0.52)
+"""Rest lengths of the seven springs, mask end to mask end (m)."""
+MASK_TOP = (0.62, -0.17, 0.36)
+MASK_BOTTOM = (0.62, -0.17, -0.36)
+"""The strap's fixed end points at the mask edge (m)."""
+
+HEAD_CENTRE = (-0.1, -1.2, 0.0)
+HEAD_RADIUS = 1.2
+EAR_ROOT_X, EAR_ROOT_Y = 0.08, -0.04
+"""The root axis (m): vertical at (x, y), sunk 0.04 m into the head."""
+EAR_Z = (-0.22, 0.25)
+"""Bottom and top of the root axis (m)."""
+EAR_BACK, EAR_OUT = 0.235, 0.305
+"""How far the rim's axis reaches behind (-x) and out of (+y) the root axis (m)."""
+ROOT_RADIUS, RIM_RADIUS, RIB_RADIUS = 0.05, 0.04, 0.035
+N_RIM = 16
+"""Capsules along the rim (ribs end at its joints 3 to 13)."""
+
+TOP_FINGER = ((0.5, 0.25, 0.2), (0.15, 0.5, 0.45), (-0.35, 0.45, 0.45), (-0.35, 0.08, 0.42))
+BOTTOM_FINGER = ((0.5, 0.25, -0.2), (0.15, 0.5, -0.45), (-0.35, 0.45, -0.43), (-0.35, 0.08, -0.38))
+"""Waypoints (m) of the fingers holding points 1 and 6 while the strap is carried."""
+REMOVAL = ((-0.3, 0.1, 0.0), (-0.3, 0.45, 0.0), (0.3, 0.45, 0.0), (0.6, 0.0, 0.0))
+"""Waypoints (m) of the finger that takes point 4 off the ear (:func:`removal_bound`)."""
+
+LOW = (-0.45, -0.25, -0.55)
+HIGH = (0.72, 0.6, 0.55)
+"""C-space bounds of every free point (m)."""
+
+Capsules = list[tuple[np.ndarray, np.ndarray, float]]
+
+
+# ----------------------------------------------------------------------------- geometry
+
+
+def rim_points(n: int = N_RIM) -> np.ndarray:
+    """The rim's axis, ``n + 1`` joints equally spaced in arc length, bottom to top (m)."""
+    p = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 4001)
+    zc, h = 0.5 * (EAR_Z[0] + EAR_Z[1]), 0.5 * (EAR_Z[1] - EAR_Z[0])
+    c = np.stack([EAR_ROOT_X - EAR_BACK * np.cos(p), EAR_ROOT_Y + EAR_OUT * np.cos(p),
+                  zc + h * np.sin(p)], 1)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))])
+    u = np.interp(np.linspace(0.0, s[-1], n + 1), s, p)
+    return np.stack([EAR_ROOT_X - EAR_BACK * np.cos(u), EAR_ROOT_Y + EAR_OUT * np.cos(u),
+                     zc + h * np.sin(u)], 1)
+
+
+def ear_capsules() -> Capsules:
+    """The auricle as capsules ``(p0, p1, radius)``: root, rim, then the ribs (m)."""
+    rim = rim_points()
+    root = [(np.array([EAR_ROOT_X, EAR_ROOT_Y, EAR_Z[0]]),
+             np.array([EAR_ROOT_X, EAR_ROOT_Y, EAR_Z[1]]), ROOT_RADIUS)]
+    rims = [(rim[i], rim[i + 1], RIM_RADIUS) for i in range(len(rim) - 1)]
+    ribs = [(np.array([EAR_ROOT_X, EAR_ROOT_Y, q[2]]), q, RIB_RADIUS) for q in rim[3:-3]]
+    return root + rims + ribs
+
+
+def head_capsules() -> Capsules:
+    """The head: one sphere, a capsule of zero length."""
+    c = np.asarray(HEAD_CENTRE, float)
+    return [(c, c.copy(), HEAD_RADIUS)]
+
+
+def obstacle_capsules() -> Capsules:
+    """Every obstacle of the scene: head first, then the ear."""
+    return head_capsules() + ear_capsules()
+
+
+def capsule_shapes(capsules: Capsules) -> list[Sphere | Capsule]:
+    """pybullet shapes of the same capsules (a zero-length capsule is a sphere)."""
+    shapes: list[Sphere | Capsule] = []
+    for p0, p1, r in capsules:
+        d, centre = np.asarray(p1) - p0, tuple(0.5 * (np.asarray(p0) + p1))
+        length = float(np.linalg.norm(d))
+        shapes.append(Sphere(r, pose=Pose(centre)) if length == 0.0 else
+                      Capsule(r, length, pose=Pose(centre, quat_from_z_to(d))))
+    return shapes
+
+
+@njit(cache=True)
+def _closest(a, b, c, d):
+    """Closest points of segments a-b and c-d (Ericson 5.1.9) in scalar arithmetic:
+    their parameters s, t and the vector from the point on c-d to the point on a-b."""
+    d1x, d1y, d1z = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    d2x, d2y, d2z = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+    rx, ry, rz = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+    aa = d1x * d1x + d1y * d1y + d1z * d1z
+    ee = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    s = t = 0.0
+    if aa <= 1e-15 and ee > 1e-15:
+        t = min(max(f / ee, 0.0), 1.0)
+    elif aa > 1e-15:
+        cc = d1x * rx + d1y * ry + d1z * rz
+        if ee <= 1e-15:
+            s = min(max(-cc / aa, 0.0), 1.0)
+        else:
+            bb = d1x * d2x + d1y * d2y + d1z * d2z
+            den = aa * ee - bb * bb
+            s = min(max((bb * f - cc * ee) / den, 0.0), 1.0) if den > 1e-15 * aa * ee else 0.0
+            t = (bb * s + f) / ee
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-cc / aa, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((bb - cc) / aa, 0.0), 1.0)
+    return s, t, rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
+
+
+@njit(cache=True)
+def _disjoint(a, b, lo, hi) -> bool:
+    """Whether the bounding box of segment a-b misses the box lo..hi."""
+    for k in range(3):
+        if min(a[k], b[k]) > hi[k] or max(a[k], b[k]) < lo[k]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _straps_hit(x, ends, p0, p1, r, lo, hi) -> np.ndarray:
+    """Open straps (N, 3 n) between ``ends`` (2, 3) touching capsules: box screen, then
+    the exact segment distance; a segment at exactly the radius is free."""
+    n_pts = x.shape[1] // 3
+    out = np.zeros(x.shape[0], dtype=np.bool_)
+    pts = np.empty((n_pts + 2, 3))
+    for n in range(x.shape[0]):
+        pts[0] = ends[0]
+        pts[n_pts + 1] = ends[1]
+        for i in range(3 * n_pts):
+            pts[1 + i // 3, i % 3] = x[n, i]
+        for i in range(n_pts + 1):
+            a, b = pts[i], pts[i + 1]
+            for j in range(p0.shape[0]):
+                if _disjoint(a, b, lo[j], hi[j]):
+                    continue
+                _, _, ex, ey, ez = _closest(a, b, p0[j], p1[j])
+                if ex * ex + ey * ey + ez * ez < r[j] * r[j]:
+                    out[n] = True
+                    break
+            if out[n]:
+                break
+    return out
+
+
+class StrapWorld(CapsuleWorld):
+    """:class:`sfx.analytic.CapsuleWorld` for an open strap, with a faster kernel: the
+    same exact test (contact is free), screened by bounding boxes, in scalar arithmetic."""
+
+    def __init__(self, capsules: Capsules, model: Band) -> None:
+        super().__init__([(p0, p1, r) for p0, p1, r in capsules], model)
+        if model.closed:
+            raise TypeError("StrapWorld tests open straps")
+        self._lo = np.minimum(self.p0, self.p1) - self.r[:, None]
+        self._hi = np.maximum(self.p0, self.p1) + self.r[:, None]
+        self._ends = np.array([model.fixed_start, model.fixed_end], float)
+
+    def in_collision(self, x: np.ndarray) -> np.ndarray:
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.ndim == 1:
+            x = x[None]
+        self.n_queries += len(x)
+        return _straps_hit(x, self._ends, self.p0, self.p1, self.r, self._lo, self._hi)
+
+
+def make_world() -> CollisionWorld:
+    """A pybullet world with the head and the ear (obstacles ``head`` and ``ear``)."""
+    world = CollisionWorld()
+    world.add_obstacle(capsule_shapes(head_capsules()), name="head", color=(0.85, 0.7, 0.6, 1))
+    world.add_obstacle(capsule_shapes(ear_capsules()), name="ear", color=(0.8, 0.6, 0.5, 1))
+    return world
+
+
+# ----------------------------------------------------------------------------- config
+
+
+@dataclass
+class MaskScenario:
+    """A mask strap hooked behind an ear (18 DoF, elastic); see the module docstring.
+
+    Attributes
+    ----------
+    stiffness : spring constant k of every spring, N/m.
+    rest_lengths : the seven rest lengths, mask top to mask bottom, m.
+    n_frames : frames in all; ``n_carried`` of them while the fingers hold the strap.
+    step : gradient-flow step a while no contact is near, m/N (capped at ``max_move``).
+    max_move : largest move of a point in one flow step, m.
+    contact_stiffness : penalty stiffness k_c of the contact skin, N/m.
+    skin : thickness of the contact skin around every obstacle, m.
+    settle_steps : flow steps after each carried frame's last finger move.
+    release_steps : flow steps before the first released frame; each further released
+        frame takes ``release_growth`` times the steps of the one before.
+    goal_centre, goal_half_width : goal box of every free point, m.
+    resolution_fraction : motion-checking step as a fraction of the thinnest obstacle.
+    """
+
+    name: str = "mask"
+    stiffness: float = 1.6
+    rest_lengths: list[float] = field(default_factory=lambda: list(REST_LENGTHS))
+    n_frames: int = 44
+    n_carried: int = 20
+    step: float = 0.05
+    max_move: float = 0.002
+    contact_stiffness: float = 100.0
+    skin: float = 0.035
+    settle_steps: int = 300
+    release_steps: int = 20
+    release_growth: float = 1.15
+    goal_centre: list[float] = field(default_factory=lambda: [0.6, 0.0, 0.0])
+    goal_half_width: float = 0.04
+    resolution_fraction: float = 0.25
+
+
+def _check(cfg: MaskScenario) -> None:
+    def positive(name: str, value: float, valid: str = "a positive number") -> None:
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise InvalidConfig(f"scenario.{name}", value, valid)
+
+    positive("stiffness", cfg.stiffness, "a positive spring constant in N/m")
+    rest = np.asarray(cfg.rest_lengths, float)
+    if rest.shape != (7,) or not np.all(np.isfinite(rest)) or np.any(rest <= 0):
+        raise InvalidConfig("scenario.rest_lengths", cfg.rest_lengths,
+                            "seven positive lengths in m (6 free points, 7 springs)")
+    for name in ("step", "max_move", "contact_stiffness", "skin", "goal_half_width",
+                 "resolution_fraction"):
+        positive(name, getattr(cfg, name))
+    if not 1.0 <= cfg.release_growth <= 3.0:
+        raise InvalidConfig("scenario.release_growth", cfg.release_growth, "a factor in [1, 3]")
+    if not (isinstance(cfg.n_carried, int) and isinstance(cfg.n_frames, int)
+            and 2 <= cfg.n_carried < cfg.n_frames):
+        raise InvalidConfig("scenario.n_carried", cfg.n_carried,
+                            f"an integer in [2, n_frames = {cfg.n_frames})")
+    for name in ("settle_steps", "release_steps"):
+        if not (isinstance(getattr(cfg, name), int) and getattr(cfg, name) >= 1):
+            raise InvalidConfig(f"scenario.{name}", getattr(cfg, name), "an integer >= 1")
+    if len(cfg.goal_centre) != 3:
+        raise InvalidConfig("scenario.goal_centre", cfg.goal_centre, "three numbers (m)")
+
+
+def make_model(cfg: MaskScenario, goal_energy: float = 0.0) -> Band:
+    """The strap: 6 free points, both ends fixed at the mask edge."""
+    return Band(n_points=6, stiffness=float(cfg.stiffness),
+                rest_lengths=tuple(float(v) for v in cfg.rest_lengths), closed=False,
+                fixed_start=MASK_TOP, fixed_end=MASK_BOTTOM, goal_energy=goal_energy)
+
+
+# ----------------------------------------------------------------------------- simulation
+
+
+@njit(cache=True)
+def _flow_gradient(q, k, rest, p0, p1, r, lo, hi, skin, kc):
+    """grad F (Eq. 2 plus the contact penalty) at every point of the strap q (m, 3), and
+    whether any segment is inside a contact skin (lo, hi: the skins' bounding boxes)."""
+    grad = np.zeros_like(q)
+    touching = False
+    for i in range(q.shape[0] - 1):
+        a, b = q[i], q[i + 1]
+        d = b - a
+        length = np.sqrt(d @ d)
+        if length > rest[i]:
+            g = k * (length - rest[i]) / length * d
+            grad[i + 1] += g
+            grad[i] -= g
+        for j in range(p0.shape[0]):
+            if _disjoint(a, b, lo[j], hi[j]):
+                continue
+            s, _, ex, ey, ez = _closest(a, b, p0[j], p1[j])
+            dist = np.sqrt(ex * ex + ey * ey + ez * ez)
+            pen = r[j] + skin - dist
+            if pen > 0.0:
+                touching = True
+                w = -kc * pen / max(dist, 1e-12)
+                grad[i, 0] += (1.0 - s) * w * ex
+                grad[i, 1] += (1.0 - s) * w * ey
+                grad[i, 2] += (1.0 - s) * w * ez
+                grad[i + 1, 0] += s * w * ex
+                grad[i + 1, 1] += s * w * ey
+                grad[i + 1, 2] += s * w * ez
+    return grad, touching
+
+
+class StrapFlow:
+    """Overdamped flow of the strap's free points under springs and contact penalties."""
+
+    def __init__(self, cfg: MaskScenario, capsules: Capsules) -> None:
+        p0, p1 = np.array([c[0] for c in capsules]), np.array([c[1] for c in capsules])
+        r, skin = np.array([c[2] for c in capsules]), float(cfg.skin)
+        reach = (r + skin)[:, None]
+        self.args = (float(cfg.stiffness), np.asarray(cfg.rest_lengths, float), p0, p1, r,
+                     np.minimum(p0, p1) - reach, np.maximum(p0, p1) + reach, skin,
+                     float(cfg.contact_stiffness))
+        self.q = np.array([MASK_TOP, *[(0.0, 0.0, 0.0)] * 6, MASK_BOTTOM], float)
+        self.step, self.max_move = float(cfg.step), float(cfg.max_move)
+        self.step_contact = 0.5 / float(cfg.contact_stiffness)
+
+    def run(self, pts: np.ndarray, n_steps: int, held: tuple[int, ...] = ()) -> np.ndarray:
+        """``n_steps`` flow steps from ``pts``; points ``held`` (by the fingers) stay put."""
+        q = self.q
+        q[1:-1] = pts
+        free = np.ones(len(pts), bool)
+        free[list(held)] = False
+        for _ in range(n_steps):
+            grad, touching = _flow_gradient(q, *self.args)
+            move = -(self.step_contact if touching else self.step) * grad[1:-1][free]
+            top = float(np.max(np.linalg.norm(move, axis=1)))
+            if top > self.max_move:
+                move *= self.max_move / top
+            q[1:-1][free] += move
+        return q[1:-1].copy()
+
+
+def _along(path: np.ndarray, u: float) -> np.ndarray:
+    """The point at arc-length fraction ``u`` of a polyline."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)]) / np.sum(seg)
+    i = min(int(np.searchsorted(s, u, side="right")) - 1, len(seg) - 1)
+    w = (u - s[i]) / (s[i + 1] - s[i])
+    return path[i] + w * (path[i + 1] - path[i])
+
+
+def simulate(cfg: MaskScenario, n_frames: int | None = None) -> list[tuple[np.ndarray, int]]:
+    """The first ``n_frames`` (default all) strap configurations and their flow steps."""
+    _check(cfg)
+    n_frames = cfg.n_frames if n_frames is None else min(n_frames, cfg.n_frames)
+    flow = StrapFlow(cfg, obstacle_capsules())
+    top, bottom = np.asarray(TOP_FINGER, float), np.asarray(BOTTOM_FINGER, float)
+    pts = np.linspace(top[0], bottom[0], 6)
+    out: list[tuple[np.ndarray, int]] = []
+    steps, u_prev = 0, 0.0
+    total = max(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)) for p in (top, bottom))
+    for f in range(min(n_frames, cfg.n_carried)):
+        u = f / (cfg.n_carried - 1)
+        n_sub = max(1, math.ceil((u - u_prev) * total / (0.5 * cfg.max_move)))
+        for j in range(1, n_sub + 1):
+            v = u_prev + (u - u_prev) * j / n_sub
+            pts[0], pts[-1] = _along(top, v), _along(bottom, v)
+            pts = flow.run(pts, 1, held=(0, 5))
+        pts = flow.run(pts, cfg.settle_steps, held=(0, 5))
+        steps, u_prev = steps + n_sub + cfg.settle_steps, u
+        out.append((pts.copy(), steps))
+    for j in range(n_frames - cfg.n_carried):
+        k = round(cfg.release_steps * cfg.release_growth**j)
+        pts, steps = flow.run(pts, k), steps + k
+        out.append((pts.copy(), steps))
+    return out
+
+
+def removal_bound(cfg: MaskScenario, problem: EscapeProblem) -> float:
+    """A certified upper bound (J, Eq. 4) of a frame's escape energy from two scripted paths.
+
+    (a) Straight to a relaxed goal state. (b) A finger drags point 4 along ``REMOVAL``:
+    back behind the rim, out, forward past the ear, to the goal box; the other points
+    follow the flow; then the strap relaxes and moves straight to that goal state. The
+    better certified path counts (inf if neither is valid). Deterministic.
+    """
+    lo, hi = np.asarray(problem.goal.low), np.asarray(problem.goal.high)
+    goal = problem.model.sample_goal(np.random.default_rng(0), lo, hi)
+    flow = StrapFlow(cfg, obstacle_capsules())
+    pts = problem.start.reshape(6, 3).copy()
+    finger = np.array([pts[3], *REMOVAL])
+    n = math.ceil(np.sum(np.linalg.norm(np.diff(finger, axis=0), axis=1)) / (0.5 * cfg.max_move))
+    states = [problem.start]
+    for i in range(1, n + 1):
+        pts[3] = _along(finger, i / n)
+        pts = flow.run(pts, 2, held=(3,))
+        if i % 10 == 0 or i == n:
+            states.append(pts.reshape(-1).copy())
+    states += [flow.run(pts, 2000).reshape(-1), goal]
+    paths = (np.array([problem.start, goal]), np.array(states))
+    return min((c.cost for c in map(problem.certify, paths) if c.valid), default=math.inf)
+
+
+def _frames(cfg: MaskScenario) -> FrameSet:
+    model = make_model(cfg)
+    frames = []
+    for i, (pts, steps) in enumerate(simulate(cfg)):
+        x = pts.reshape(-1)
+        problem = make_problem(cfg, x)  # refuses a start in collision or out of bounds
+        frames.append(Frame(i, "", x, params={
+            "released": float(i >= cfg.n_carried), "flow_steps": float(steps),
+            "energy": float(model.energy(x)), "removal_bound": removal_bound(cfg, problem)}))
+    meta = {"how": "quasi-static overdamped gradient flow (springs + contact penalty), fingers "
+                   "carry points 1 and 6 over/under the ear, then release (sfx.scenarios.mask)",
+            "deterministic": True}
+    return FrameSet("mask", frames, meta=meta, coords=model.coordinate_names)
+
+
+def _frame_params(cfg: MaskScenario) -> dict:
+    _check(cfg)
+    keys = ("stiffness", "rest_lengths", "n_frames", "n_carried", "step", "max_move",
+            "contact_stiffness", "skin", "settle_steps", "release_steps", "release_growth",
+            "goal_centre", "goal_half_width", "resolution_fraction")
+    out = {k: getattr(cfg, k) for k in keys}
+    out["rest_lengths"] = [float(v) for v in cfg.rest_lengths]
+    out["goal_centre"] = [float(v) for v in cfg.goal_centre]
+    shapes = [[*map(float, p0), *map(float, p1), float(r)] for p0, p1, r in obstacle_capsules()]
+    blob = json.dumps([shapes, MASK_TOP, MASK_BOTTOM, TOP_FINGER, BOTTOM_FINGER, REMOVAL, LOW,
+                       HIGH])
+    out["geometry"] = hashlib.sha256(blob.encode()).hexdigest()[:12]  # frames follow it
+    return out
+
+
+# ----------------------------------------------------------------------------- problem
+
+
+def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask") -> EscapeProblem:
+    """The escape problem of the strap at ``x`` (exact capsule collision tests)."""
+    _check(cfg)
+    model = make_model(cfg)
+    collision = StrapWorld(obstacle_capsules(), model)
+    c, h = np.asarray(cfg.goal_centre, float), float(cfg.goal_half_width)
+    return EscapeProblem(
+        model=model, collision=collision, low=np.tile(LOW, 6), high=np.tile(HIGH, 6),
+        start=np.asarray(x, float), goal=GoalRegion(low=tuple(c - h), high=tuple(c + h)),
+        resolution=default_resolution(collision.min_feature, cfg.resolution_fraction),
+        name=name)
+
+
+def _build(cfg: MaskScenario, frame: Frame) -> Scene:
+    problem = make_problem(cfg, frame.object, name=f"mask/{frame.index}")
+    return Scene(
+        problem=problem, world=make_world(), frame=frame, reference=None,
+        reference_note="none in closed form: zero until the strap is hooked behind the ear",
+        camera=Camera(target=(0.0, 0.1, 0.0), distance=1.3, yaw=140.0, pitch=-15.0),
+        info={"e_start": problem.e_start, "released": bool(frame.params.get("released", 0)),
+              "removal_bound": frame.params.get("removal_bound", math.nan)},
+    )
+
+
+SPEC = ScenarioSpec(
+    name="mask", schema=MaskScenario, make_frames=_frames, build=_build,
+    frame_params=_frame_params,
+    description="mask strap (open band, 18 DoF) hooked behind an ear: 44 frames")
