@@ -119,7 +119,7 @@ def test_reference_values_and_a_certified_path_through_it():
     scene.close()
 
 
-def test_bitstar_certifies_a_bound_at_or_above_the_exact_value(cfg):
+def test_bitstar_certifies_a_finite_bound(cfg):
     from sfx.estimators import Budget, estimate
 
     scene = load_scene(cfg, "n3")
@@ -127,11 +127,12 @@ def test_bitstar_certifies_a_bound_at_or_above_the_exact_value(cfg):
     scene.close()
     assert r.certified
     assert math.isfinite(r.escape_energy)
-    assert r.escape_energy >= scene.reference * (1 - 1e-6)
-    assert r.escape_energy < 10 * scene.reference
+    # the reference is an upper bound (a tilted band escapes lower): no lower bound here
+    # but the start's, and a plausible scale
+    assert 0.0 < r.escape_energy < 10 * scene.reference
 
 
-def test_refinement_lowers_a_poor_path_towards_but_never_below_the_exact_value():
+def test_refinement_lowers_a_poor_path_and_stays_certified():
     from sfx.refine import refine_bottleneck
 
     cfg = BandScenario()
@@ -151,7 +152,7 @@ def test_refinement_lowers_a_poor_path_towards_but_never_below_the_exact_value()
     after = p.certify(out.path)
     scene.close()
     assert after.valid, after.failure
-    assert scene.reference * (1 - 1e-9) <= after.cost < 0.5 * (before.cost + scene.reference)
+    assert 0.5 * scene.reference < after.cost < 0.5 * (before.cost + scene.reference)
     assert out.accepted > 0
     assert np.allclose(out.path[0], p.start)
     again = refine_bottleneck(p, np.array(path), time_s=60.0, seed=0, iterations=1500)
@@ -168,8 +169,8 @@ def test_seed_path_gives_a_certified_start_bound_where_bitstar_finds_nothing_fas
     assert path is not None
     cert = p.certify(path)
     assert cert.valid
-    assert scene.reference <= cert.cost < 5 * scene.reference
+    assert 0.5 * scene.reference < cert.cost < 5 * scene.reference
     r = estimate("optimal", p, budget=Budget(time_s=1.0), seed=0, seed_path=True)
     scene.close()
     assert r.certified
-    assert scene.reference <= r.escape_energy <= cert.cost + 1e-12
+    assert 0.5 * scene.reference < r.escape_energy <= cert.cost + 1e-12

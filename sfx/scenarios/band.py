@@ -14,10 +14,14 @@ around the frustum at ``start_height`` (where the frustum is narrower than ``r_1
 start is free and ``E(x_init) = 0``). No simulation is needed: the relaxed polygon is the
 resting state.
 
-Reference: to pass the top rim the band must enclose the disc of radius ``r_t``; the
-shortest polygons doing so are the regular ``n_b``-gons circumscribing it, with sides
-``s_2 = 2 r_t tan(pi / n_b)``, and the energy is convex in the side lengths, so
-``e = 1/2 k n_b (s_2 - s_1)^2`` with ``s_1 = L`` (the paper's reference).
+Reference (the paper's): the band stretched to the regular ``n_b``-gon around the top
+rim, sides ``s_2 = 2 r_t tan(pi / n_b)``: ``e_ref = 1/2 k n_b (s_2 - s_1)^2`` with
+``s_1 = L``. A certified path achieves it (slide the band up, tight against the frustum,
+and off the top), so it is an *upper bound* on the escape energy, not its exact value: a
+*tilted* band passes the rim with one side over the top while the opposite side is still
+lower, where the frustum is narrower, and needs less stretch. sfx found certified paths
+below it (n_b = 3: 0.163 J against 0.206 J, -20 %; the gap shrinks as n_b grows: -0.1 %
+at n_b = 7). Relative errors against it can therefore be negative.
 
 Collision tests are exact and analytic (:func:`sfx.kernels.batch_band_hits_frustum`:
 the gap between a segment and the frustum's surface is convex along the segment). The
@@ -220,8 +224,9 @@ def _build(cfg: BandScenario, frame: Frame) -> Scene:
         world=build_world(cfg),
         frame=frame,
         reference=reference_energy(cfg, n),
-        reference_note="exact: the band stretched to the regular polygon around the top rim "
-                       "(1/2 k n_b (s2 - s1)^2)",
+        reference_note="upper bound (the paper's reference): the band stretched horizontally "
+                       "to the regular polygon around the top rim, 1/2 k n_b (s2 - s1)^2; "
+                       "tilted bands can escape lower",
         camera=Camera(target=(0.0, 0.0, 0.2), distance=1.4, yaw=30.0, pitch=-30.0),
         info={"n_points": n, "paper_relative_error": PAPER_RELATIVE_ERROR.get(n)},
     )
