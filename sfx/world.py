@@ -133,7 +133,7 @@ class Obstacle:
 def _as_pose7(pose: Pose | Sequence[float] | np.ndarray) -> list[float]:
     if isinstance(pose, Pose):
         return list(pose.pos + pose.quat)
-    a = np.asarray(pose, dtype=float).reshape(-1)
+    a = np.array(pose, dtype=float).reshape(-1)  # a copy: never normalise the caller's array
     if a.size != 7 or not np.all(np.isfinite(a)):
         raise ValueError(f"pose = {pose!r}: must be 7 finite numbers [x, y, z, qx, qy, qz, qw]")
     n = float(np.linalg.norm(a[3:]))
