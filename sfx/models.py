@@ -318,7 +318,7 @@ class Chain:
 
     def interpolate(self, a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float)
-        base = RigidBody.interpolate(self, a, b, t)  # type: ignore[arg-type]
+        base = RigidBody.interpolate(self, a[:7], b[:7], t)  # type: ignore[arg-type]
         joints = a[7:] + t[:, None] * (b[7:] - a[7:])
         return np.concatenate([base, joints], axis=1)
 

@@ -150,3 +150,12 @@ def test_stale_temporaries_of_dead_writers_are_removed(tmp_path):
     assert remove_stale_temporaries(tmp_path) == 1
     assert not dead.exists()
     assert alive.exists()
+
+
+def test_every_scenario_module_imports_and_has_a_config():
+    from sfx.scenarios import BROKEN, SCENARIO_MODULES, SPECS
+
+    assert BROKEN == {}
+    assert set(SPECS) == set(SCENARIO_MODULES)
+    names = {p.stem for p in (Path(conf_dir()) / "scenario").glob("*.yaml")}
+    assert set(SPECS) <= names

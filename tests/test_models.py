@@ -73,6 +73,22 @@ def test_chain_displacement_bounds_every_point():
         assert moved <= c.displacement(a, b) + 1e-12
 
 
+def test_chain_interpolation_slerps_the_base_and_lerps_the_joints():
+    c = Chain(lengths=(0.2, 0.1, 0.1), radius=0.01, masses=(1, 1, 1), stiffness=(1, 1),
+              limits=(1, 1))
+    q = Rotation.from_euler("z", 90, degrees=True).as_quat()
+    a = np.array([0, 0, 0, 0, 0, 0, 1, 0.2, -0.4])
+    b = np.array([1, 2, 3, *q, 0.6, 0.4])
+    mid = c.interpolate(a, b, np.array([0.0, 0.5, 1.0]))
+    assert mid.shape == (3, c.dim)
+    assert np.allclose(mid[0], a)
+    assert np.allclose(mid[2], b)
+    assert np.allclose(mid[1, :3], [0.5, 1, 1.5])
+    assert np.allclose(mid[1, 7:], [0.4, 0.0])
+    half = Rotation.from_euler("z", 45, degrees=True).as_quat()
+    assert abs(abs(mid[1, 3:7] @ half) - 1) < 1e-12
+
+
 def test_closed_band_energy_eq2():
     # square of side 1, rest length 0.8, k = 3: four springs stretched by 0.2
     band = Band(n_points=4, stiffness=3.0, rest_lengths=0.8)
