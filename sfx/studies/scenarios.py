@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -89,6 +90,13 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def _tag(override: str) -> str:
+    """A file-name-safe tag of an override: ``estimator.refine=0.5`` -> ``refine0p5``."""
+    key, _, value = override.partition("=")
+    key = key.split(".")[-1]
+    return re.sub(r"[^A-Za-z0-9_]", "", key + value.replace(".", "p"))
+
+
 def main(argv: list[str] | None = None) -> int:
     from sfx.errors import SfxError
     from sfx.reports import write_table
@@ -113,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(f"error: {err}\n")
         return 2
     tag = "-".join([a.scenario, a.estimator, a.planner, f"{a.time:g}s"]
-                   + [e.replace("estimator.", "").replace("=", "") for e in a.extra])
+                   + [_tag(e) for e in a.extra])
     caption = (f"{a.scenario}: {a.estimator}/{a.planner}, budget {a.time:g} s per run, "
                f"seeds {a.seeds}, {len(df)} runs{' (' + ' '.join(a.extra) + ')' if a.extra else ''}"
                ". escape_energy: certified upper bound (J); normalised: in the scenario's "
