@@ -174,3 +174,12 @@ def test_seed_path_gives_a_certified_start_bound_where_bitstar_finds_nothing_fas
     scene.close()
     assert r.certified
     assert 0.5 * scene.reference < r.escape_energy <= cert.cost + 1e-12
+
+
+def test_frames_command_lists_the_stored_frames(capsys):
+    from sfx.scenarios.__main__ import main
+
+    assert main(["band"]) == 0
+    assert "band: 7 frames" in capsys.readouterr().out
+    assert main(["bands"]) == 2
+    assert "unknown scenario 'bands'" in capsys.readouterr().err

@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--pictures", action="store_true", help="render docs/scenarios/<name>.png")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
+    if not args.names:
+        names_all = sorted(SPECS)
+        sys.stdout.write(f"scenarios: {', '.join(names_all)}\n")
     try:
         names = args.names or [n for n in SPECS if SPECS[n].stored]
         for name in names:
@@ -58,10 +61,12 @@ def main(argv: list[str] | None = None) -> int:
             if args.force:
                 for suffix in (".csv", ".json"):
                     (d / f"{name}{suffix}").unlink(missing_ok=True)
-            time.perf_counter()
-            frames_of(cfg)
+            t0 = time.perf_counter()
+            fs = frames_of(cfg)
+            sys.stdout.write(f"{name}: {len(fs)} frames ({time.perf_counter() - t0:.1f} s)\n")
             if args.pictures and spec.stored:
-                pass
+                sys.stdout.write(f"  picture: {picture(name).relative_to(REPO)}\n")
+            sys.stdout.flush()
     except SfxError as err:
         sys.stderr.write(f"error: {err}\n")
         return 2
