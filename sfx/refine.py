@@ -69,7 +69,8 @@ def _perturb(problem: EscapeProblem, x: np.ndarray, sigma: float,
     q = quat_mul(y[3:7][None], axis_angle_quat(axis, np.array([rng.normal() * sigma / reach])))
     y[3:7] = q[0] / np.linalg.norm(q[0])
     if m.kind == "chain":
-        lo, hi = np.asarray(m.limits, float).T
+        lim = np.asarray(m.limits, float)
+        lo, hi = (-lim, lim) if lim.ndim == 1 else lim.T  # symmetric limits: one per joint
         y[7:] = np.clip(y[7:] + rng.normal(size=len(y) - 7) * sigma / reach, lo, hi)
     return y
 

@@ -133,3 +133,20 @@ def test_model_validation_names_the_field():
         Band(n_points=2, stiffness=1.0, rest_lengths=0.1)
     with pytest.raises(ValueError, match="Chain.stiffness"):
         Chain(lengths=(0.1, 0.1), radius=0.01, masses=(1, 1), stiffness=(), limits=(1,))
+
+
+def test_refinement_perturbs_chains_within_their_joint_limits():
+    from sfx.refine import _perturb
+
+    c = Chain(lengths=(0.2, 0.1, 0.1), radius=0.01, masses=(1, 1, 1), stiffness=(1, 1),
+              limits=(0.5, 0.3))
+
+    class P:
+        model = c
+
+    rng = np.random.default_rng(0)
+    x = np.array([0, 0, 0, 0, 0, 0, 1, 0.49, -0.29])
+    for _ in range(50):
+        y = _perturb(P, x, 0.05, rng)
+        assert np.all(np.abs(y[7:]) <= [0.5, 0.3])
+        assert abs(np.linalg.norm(y[3:7]) - 1) < 1e-12
