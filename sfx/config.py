@@ -96,7 +96,9 @@ class ProfileConfig:
     """Budget profile of the studies: runs per point and their seeds, time per run (s).
 
     ``time_s``/``seeds``/``instances``: the gamma study; ``fixed_*``: the fixed-instance
-    estimator table.
+    estimator table; ``hook_*``, ``band_*``, ``qual_*``, ``phys_*``/``tori_*``: the hook,
+    band, mask and fish, and physical-experiment notebooks (``*_seeds``: runs per point,
+    seeds 0..n-1; ``*_frame_step``: every n-th frame).
     """
 
     name: str = "quick"
@@ -105,6 +107,25 @@ class ProfileConfig:
     instances: int = 4
     fixed_time_s: float = 10.0
     fixed_seeds: int = 8
+    hook_time_s: float = 5.0
+    """Hook frames curve (fig-quan ii): s per run, every ``hook_frame_step``-th frame."""
+    hook_seeds: int = 1
+    hook_frame_step: int = 1
+    hook_b_time_s: float = 20.0
+    """Hook frame B (fig-quan iii, tab): s per run and runs per planner."""
+    hook_b_seeds: int = 3
+    band_time_s: float = 20.0
+    """Band (fig-quan iv): s per run and runs per n_b."""
+    band_seeds: int = 1
+    qual_time_s: float = 3.0
+    """Mask and fish (fig-qual): s per run, runs per frame, every ``qual_frame_step``-th frame."""
+    qual_seeds: int = 2
+    qual_frame_step: int = 2
+    phys_time_s: float = 5.0
+    """Bowls (fig-phys ii): s per run and runs per object and bowl."""
+    phys_seeds: int = 3
+    tori_time_s: float = 15.0
+    """Tori (fig-phys iii): s per run (``phys_seeds`` runs per torus)."""
 
 
 @dataclass

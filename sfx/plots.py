@@ -83,3 +83,141 @@ def convergence(runs: dict[str, list], reference: float, time_s: float,
     if caption:
         ax.set_title(caption, fontsize=8)
     return ax
+
+
+def _wrap(text: str, width: int = 60) -> str:
+    import textwrap
+
+    return textwrap.fill(text, width)
+
+
+def frames_curve(pf: pd.DataFrame, refs: pd.DataFrame | None = None,
+                 keys: dict[str, int] | None = None, ax: Axes | None = None,
+                 ylabel: str = "escape energy (J)", caption: str = "",
+                 ref_label: str = "reference") -> Axes:
+    """Mean (line) and std band over runs per method vs frame; reference; key frames."""
+    ax = ax or plt.subplots(figsize=(6, 3.5))[1]
+    for method, d in pf.groupby("method", sort=False):
+        line, = ax.plot(d["frame"], d["mean"], "o-", ms=3, label=method)
+        ax.fill_between(d["frame"], d["mean"] - d["std"], d["mean"] + d["std"],
+                        color=line.get_color(), alpha=0.2)
+    if refs is not None and refs["reference"].notna().any():
+        ax.plot(refs["frame"], refs["reference"], "k--", lw=1, label=ref_label)
+    for label, i in (keys or {}).items():
+        ax.axvline(i, color="gray", lw=0.7, ls=":")
+        ax.annotate(label, (i, 1.0), xycoords=("data", "axes fraction"), ha="center",
+                    va="bottom", fontsize=8)
+    ax.set_xlabel("frame")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(_wrap(caption, 110), fontsize=8, pad=14)
+    return ax
+
+
+def convergence_band(stats: pd.DataFrame, reference: float | None = None,
+                     ax: Axes | None = None, ylabel: str = "best escape energy (J)",
+                     caption: str = "") -> Axes:
+    """Mean and std over runs of the best cost vs time (where every run has a path)."""
+    ax = ax or plt.subplots(figsize=(5.5, 3.5))[1]
+    for method, d in stats.groupby("method", sort=False):
+        line, = ax.plot(d["time_s"], d["mean"], label=method)
+        ax.fill_between(d["time_s"], d["mean"] - d["std"], d["mean"] + d["std"],
+                        color=line.get_color(), alpha=0.2)
+    if reference is not None:
+        ax.axhline(reference, color="k", lw=0.8, ls="--", label="reference")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(_wrap(caption), fontsize=8)
+    return ax
+
+
+def band_curve(pf: pd.DataFrame, ax: Axes | None = None, caption: str = "") -> Axes:
+    """Escape energy vs number of band points (mean, std over runs) and the reference."""
+    ax = ax or plt.subplots(figsize=(4.5, 3.2))[1]
+    n_b = np.array([int(s[1:]) for s in pf["label"]])
+    pf = pf.assign(n_b=n_b)
+    for method, d in pf.groupby("method", sort=False):
+        ax.errorbar(d["n_b"], d["mean"], yerr=d["std"], fmt="o-", capsize=3, label=method)
+    ref = pf.drop_duplicates("n_b")
+    ax.plot(ref["n_b"], ref["reference"], "g--", label="paper's reference (upper bound)")
+    ax.set_xlabel("number of control points $n_b$")
+    ax.set_ylabel("escape energy (J)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(_wrap(caption), fontsize=8)
+    return ax
+
+
+TOOL_MARKERS = {"bowl_S": "s", "bowl_M": "^", "bowl_L": "D"}
+
+
+def fit_band(ax: Axes, x: np.ndarray, y: np.ndarray, color: str, label: str) -> None:
+    """Least-squares line with its 95 % confidence band of the mean response."""
+    from scipy import stats
+
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    n = len(x)
+    if n < 3 or np.ptp(x) == 0:
+        return
+    fit = stats.linregress(x, y)
+    xs = np.linspace(x.min(), x.max(), 50)
+    resid = y - (fit.intercept + fit.slope * x)
+    s = np.sqrt(np.sum(resid ** 2) / (n - 2))
+    se = s * np.sqrt(1 / n + (xs - x.mean()) ** 2 / np.sum((x - x.mean()) ** 2))
+    q = stats.t.ppf(0.975, n - 2)
+    yhat = fit.intercept + fit.slope * xs
+    ax.plot(xs, yhat, color=color, lw=1, label=label)
+    ax.fill_between(xs, yhat - q * se, yhat + q * se, color=color, alpha=0.12)
+
+
+def phys_scatter(merged: pd.DataFrame, ax: Axes | None = None, caption: str = "",
+                 paper: bool = True) -> Axes:
+    """Perturbation level vs e/(m g): means, std ellipses, markers by bowl, fitted lines."""
+    ax = ax or plt.subplots(figsize=(5, 3.8))[1]
+    series = [("sfx_mean", "sfx_std", "tab:blue", "sfx")]
+    if paper and "paper_normalized_escape_energy_dm_mean" in merged.columns:
+        series.append(("paper_normalized_escape_energy_dm_mean",
+                       "paper_normalized_escape_energy_dm_std", "gray", "paper"))
+    for xcol, scol, color, name in series:
+        d = merged[np.isfinite(merged[xcol])]
+        for _, r in d.iterrows():
+            ax.add_patch(Ellipse((r[xcol], r["perturbation_level_mean"]),
+                                 2 * max(r[scol], 1e-4), 2 * r["perturbation_level_std"],
+                                 color=color, alpha=0.15, lw=0))
+            ax.plot(r[xcol], r["perturbation_level_mean"], TOOL_MARKERS.get(r["tool"], "o"),
+                    color=color, ms=5)
+            ax.annotate(r["object"].replace("torus_", ""), (r[xcol], r["perturbation_level_mean"]),
+                        fontsize=6, xytext=(3, 3), textcoords="offset points")
+        fit_band(ax, d[xcol], d["perturbation_level_mean"], color, f"{name}: fit, 95 % band")
+    ax.set_xlabel(r"normalised escape energy $e/(mg)$ (dm)")
+    ax.set_ylabel(r"perturbation level $\tau$")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(_wrap(caption), fontsize=8)
+    return ax
+
+
+def key_frames_figure(draw_curve, images: dict[str, str], title: str = ""):
+    """A curve (``draw_curve(ax)``) above four key-frame pictures A-D (figure fig-qual)."""
+    import matplotlib.image as mpimg
+
+    fig = plt.figure(figsize=(9, 5.2))
+    gs = fig.add_gridspec(2, 4, height_ratios=[1.3, 1])
+    draw_curve(fig.add_subplot(gs[0, :]))
+    for k, (label, path) in enumerate(images.items()):
+        ax = fig.add_subplot(gs[1, k])
+        ax.imshow(mpimg.imread(path))
+        ax.set_title(label, fontsize=9)
+        ax.axis("off")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig

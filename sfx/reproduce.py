@@ -1,7 +1,9 @@
 """Regenerate the reports: ``python -m sfx.reproduce --profile quick`` (``nox -s reproduce``).
 
-Runs every study notebook with papermill into ``reports/`` (runs already in the result
-store are reused, so a second run recomputes nothing) and writes ``reports/index.md``.
+Makes the frame sequences that are missing, runs every study notebook with papermill into
+``reports/`` (each notebook's runs go through the result store on joblib processes, so a
+second run recomputes nothing) and writes ``reports/index.md`` with a section per
+notebook: its figures and tables, budget, runs, seeds, wall time and the paper's numbers.
 """
 
 from __future__ import annotations
@@ -21,6 +23,11 @@ log = logging.getLogger(__name__)
 NOTEBOOKS = {
     "fixed_instance": "The fixed 2D instance: every estimator against the exact value",
     "gamma": "The hybrid cost and gamma (appendix)",
+    "hook": "The ring on the hook: fig-quan (ii, iii) and tab",
+    "band": "The band on the wrist: fig-quan (iv)",
+    "qualitative": "Mask and fish: fig-qual",
+    "physical": "The physical experiment: fig-phys and the correlation study",
+    "scenarios_table": "The scenarios: tab-scenarios",
 }
 
 
@@ -68,7 +75,109 @@ def _relative(path: Path) -> str:
         return str(path)
 
 
-SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section}
+def _num(v) -> str:
+    return f"{v:.3f}" if isinstance(v, int | float) else str(v)
+
+
+def _md(path: Path) -> str:
+    return path.read_text() if path.exists() else f"(missing: {path.name})\n"
+
+
+def _figure(name: str, png: str) -> list[str]:
+    return [f"### Figure {png}", "", f"![{png}]({name}/{png}.png)", ""]
+
+
+def _hook_section(reports: Path, wall: float) -> str:
+    d = reports / "hook"
+    s = json.loads((d / "summary.json").read_text())
+    return "\n".join([
+        f"Profile `{s['profile']}`: frames curve {s['time_s']} s per run, seeds {s['seeds']}, "
+        f"{len(s['frames'])} of {s['n_frames']} frames; frame B (index {s['frame_b']}) "
+        f"{s['b_time_s']} s per run, seeds {s['b_seeds']}; {_compute(d / 'frames_runs.csv')}"
+        f" + {_compute(d / 'frame_b_runs.csv')}; notebook wall time this time {wall:.0f} s. "
+        "The paper: 300 s x 5 runs per frame, 10 minutes at frame B; its curve values are "
+        "not printed (figure only), its table `tab` is beside ours.", "",
+        "### Table tab (ours beside the paper's)", "", _md(d / "tab.md"),
+        *_figure("hook", "fig-quan-ii"), *_figure("hook", "fig-quan-iii"),
+        "Per-frame table: [fig-quan-ii.md](hook/fig-quan-ii.md). "
+        "Executed notebook: [hook.ipynb](hook.ipynb)",
+    ])
+
+
+def _band_section(reports: Path, wall: float) -> str:
+    d = reports / "band"
+    s = json.loads((d / "summary.json").read_text())
+    return "\n".join([
+        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; "
+        f"{_compute(d / 'runs.csv')}; notebook wall time this time {wall:.0f} s. The "
+        "reference is the paper's (an upper bound: errors can be negative); the paper's "
+        "errors are in its figure only.", "",
+        "### Figure fig-quan (iv), as a table", "", _md(d / "fig-quan-iv.md"),
+        *_figure("band", "fig-quan-iv"), "Executed notebook: [band.ipynb](band.ipynb)",
+    ])
+
+
+def _qual_section(reports: Path, wall: float) -> str:
+    d = reports / "qualitative"
+    s = json.loads((d / "summary.json").read_text())
+    return "\n".join([
+        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; "
+        f"mask: {_compute(d / 'mask_runs.csv')}; fish: {_compute(d / 'fish_runs.csv')}; "
+        f"notebook wall time this time {wall:.0f} s. Key frames: {s['keys']}. The paper: "
+        "5-12 runs of 300 s per frame; its curves are figures only.", "",
+        f"Mask: runs at or below the certified removal bound: "
+        f"{100 * s['mask']['fraction_at_or_below_removal_bound']:.0f} %; fraction of runs "
+        f"with a path: mask {100 * s['mask']['found_fraction']:.0f} %, fish "
+        f"{100 * s['fish']['found_fraction']:.0f} %.", "",
+        *_figure("qualitative", "fig-qual-mask"), *_figure("qualitative", "fig-qual-fish"),
+        "Tables: [mask](qualitative/fig-qual-mask.md), [fish](qualitative/fig-qual-fish.md)."
+        " Executed notebook: [qualitative.ipynb](qualitative.ipynb)",
+    ])
+
+
+def _phys_section(reports: Path, wall: float) -> str:
+    d = reports / "physical"
+    s = json.loads((d / "summary.json").read_text())
+    return "\n".join([
+        f"Profile `{s['profile']}`: bowls {s['time_s']} s per run, tori {s['tori_time_s']} s"
+        f" per run, seeds {s['seeds']}; bowls: {_compute(d / 'bowl_runs.csv')}; tori: "
+        f"{_compute(d / 'tori_runs.csv')}; notebook wall time this time {wall:.0f} s. The "
+        "perturbation levels are the recorded means of 8 trials (data/README.md); the "
+        "paper: 8 simulation runs per point. The paper's own values give Pearson r = "
+        f"{_num(s['paper_r_objects'])} (objects) and {_num(s['paper_r_tori'])} (tori).", "",
+        "### Correlation (sfx's values beside the paper's)", "", _md(d / "correlation.md"),
+        "### Points", "", _md(d / "fig-phys-points.md"), *_figure("physical", "fig-phys"),
+        "Executed notebook: [physical.ipynb](physical.ipynb)",
+    ])
+
+
+def _table_section(reports: Path, wall: float) -> str:
+    d = reports / "scenarios_table"
+    return "\n".join([
+        f"Generated from the configs (notebook wall time {wall:.0f} s).", "",
+        _md(d / "tab-scenarios.md"), "### The paper's tab-scenarios", "",
+        _md(d / "tab-scenarios-paper.md"),
+        "Executed notebook: [scenarios_table.ipynb](scenarios_table.ipynb)",
+    ])
+
+
+SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section, "hook": _hook_section,
+            "band": _band_section, "qualitative": _qual_section, "physical": _phys_section,
+            "scenarios_table": _table_section}
+
+
+FRAME_SCENARIOS = ("hook", "band", "mask", "fish", "bowl", "tori")
+
+
+def ensure_frames() -> None:
+    """Make the frame sequences that are missing under ``data/frames`` (stored ones load)."""
+    from sfx.config import compose
+    from sfx.scenarios import frames_of
+
+    for name in FRAME_SCENARIOS:
+        t0 = time.perf_counter()
+        n = len(frames_of(compose([f"scenario={name}"]).scenario))
+        log.info("frames of %s: %d (%.1f s)", name, n, time.perf_counter() - t0)
 
 
 def reproduce(profile: str = "quick", reports: str | Path = "reports", store: str = "results",
@@ -77,6 +186,7 @@ def reproduce(profile: str = "quick", reports: str | Path = "reports", store: st
     # passed relative, so executed notebooks carry no machine paths
     reports = Path(reports).resolve() if Path(reports).is_absolute() else REPO / reports
     store_arg = _relative(Path(store) if Path(store).is_absolute() else REPO / store)
+    ensure_frames()
     sections = []
     for name, title in NOTEBOOKS.items():
         if only and name not in only:

@@ -41,3 +41,99 @@ def test_fixed_instance_notebook(tmp_path):
             # certified upper bounds: never below the exact value
             assert r["best"] >= 1.0 - 1e-9, r
     assert (out / "fixed_instance" / "convergence.png").stat().st_size > 0
+
+
+def _run(name, tmp_path):
+    out = tmp_path / "reports"
+    execute_notebook(name, {"profile": "smoke", "store": str(tmp_path / "store"),
+                            "out_dir": str(out / name), "progress": False}, out)
+    return out / name, json.loads((out / name / "summary.json").read_text())
+
+
+def test_hook_notebook(tmp_path):
+    d, s = _run("hook", tmp_path)
+    assert s["n_frames"] == 27
+    assert len(s["reference"]) == 27
+    assert all(0.05 < r < 0.12 for r in s["reference"])  # z_crit - z_start, m g = 1 (J)
+    assert s["frame_b"] == 13
+    assert 13 in s["frames"]
+    # certified upper bounds of an exact reference: never below it (2e-5 m margin)
+    assert s["min_rel_error"] >= -1e-3
+    tab = {r["planner"]: r for r in s["tab"]}
+    assert abs(tab["BIT*"]["paper_mean_pct"] - 4.02) < 1e-9
+    assert abs(tab["RRT*"]["paper_std_pct"] - 1.97) < 1e-9
+    assert "not available" in tab["AIT*"]["note"]
+    for name in ("Informed RRT*", "SORRT*", "binary", "conservative", "BIT* + seed + refine (sfx)"):
+        assert name in tab
+    for f in ("fig-quan-ii.png", "fig-quan-iii.png", "tab.md", "fig-quan-ii.csv"):
+        assert (d / f).stat().st_size > 0
+
+
+def test_band_notebook(tmp_path):
+    d, s = _run("band", tmp_path)
+    assert s["n_rows"] == 7
+    rows = s["table"]
+    assert [r["n_b"] for r in rows] == list(range(3, 10))
+    assert all(r["paper_error_pct"] == "figure only" for r in rows)
+    # the paper's reference 1/2 k n_b (s2 - s1)^2: 0.2056 J at n_b = 3, decreasing
+    assert abs(rows[0]["reference"] - 0.2056) < 1e-3
+    assert all(a["reference"] > b["reference"] for a, b in zip(rows, rows[1:], strict=False))
+    # the seeded configuration certifies a path for every n_b, and none is absurdly low
+    assert all(r["sfx_found"].startswith("1") for r in rows)
+    assert all(-25 < r["sfx_error_pct"] < 100 for r in rows)
+    assert s["min_escape_energy"] > 0.05
+    assert (d / "fig-quan-iv.png").stat().st_size > 0
+
+
+def test_qualitative_notebook(tmp_path):
+    d, s = _run("qualitative", tmp_path)
+    assert s["keys"]["fish"] == {"A": 2, "B": 16, "C": 47, "D": 69}
+    assert set(s["keys"]["mask"]) == set("ABCD")
+    assert s["mask"]["n_frames"] == 44
+    assert s["fish"]["n_frames"] == 70
+    # seconds-scale budgets: the mask mostly, the fish where the seed exists (C, D)
+    assert s["mask"]["found_fraction"] > 0.5
+    assert s["fish"]["found_fraction"] > 0.25
+    # J: the fish must be lifted out of the shovel (e_start ~1.2 J and ~0.7 J)
+    assert 1.2 < s["fish"]["key_mean"]["C"] < 4.0
+    assert 0.8 < s["fish"]["key_mean"]["D"] < 4.0
+    for name in ("mask", "fish"):
+        assert (d / f"fig-qual-{name}.png").stat().st_size > 0
+        for k in "ABCD":
+            assert (d / f"{name}-{k}.png").stat().st_size > 0
+    # frame A of the mask: the strap is slack, a mere contraction escapes
+    assert abs(s["mask"]["key_mean"]["A"]) < 1e-6
+
+
+def test_physical_notebook(tmp_path):
+    d, s = _run("physical", tmp_path)
+    # the paper's own simulated values against the recorded levels
+    assert abs(s["paper_r_objects"] - 0.844) < 0.005
+    assert abs(s["paper_r_tori"] - 0.965) < 0.005
+    assert s["n_points"] == 16
+    corr = {(r["group"], r["source"]): r for r in s["correlation"]}
+    assert corr[("objects", "sfx")]["n"] == 12  # every run certified a value
+    paper = corr[("objects", "paper")]
+    assert paper["pearson_lo"] < 0.844 < paper["pearson_hi"]
+    ball = [p for p in s["points"] if p["object"] == "ball"]
+    # certified upper bounds of the ball's exact reference, within the lift seed's factor
+    assert all(p["reference_dm"] - 1e-6 <= p["sfx_mean"] <= 1.5 * p["reference_dm"] for p in ball)
+    assert (d / "fig-phys.png").stat().st_size > 0
+
+
+def test_scenarios_table_notebook(tmp_path):
+    d, s = _run("scenarios_table", tmp_path)
+    rows = {r["scenario"]: r for r in s["table"]}
+    assert rows["hook"]["dof"] == "6"
+    assert rows["hook"]["rigid"]
+    assert rows["hook"]["paper_runs"] == 5
+    assert rows["band"]["dof"] == "9-27"
+    assert rows["band"]["E_e"]
+    assert not rows["band"]["E_g"]
+    assert rows["mask"]["dof"] == "18"
+    assert rows["fish"]["dof"] == "15"
+    assert rows["fish"]["E_g"]
+    assert rows["fish"]["E_e"]
+    assert rows["fish"]["paper"] == "shovel"
+    assert rows["hook"]["runtime_s"] == 1.0  # the smoke profile's hook budget
+    assert len(s["paper"]) == 8

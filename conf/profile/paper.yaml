@@ -1,4 +1,6 @@
-# The paper's budgets (appendix: 8 runs of 10 s per gamma); meant for a cluster.
+# The paper's budgets; meant for a cluster (tab-scenarios: hook 300 s x 5 runs, mask and
+# shovel 300 s x 12 runs, cube (bowl) 200 s x 10 runs; fig-phys: 8 runs per point;
+# appendix: 8 runs of 10 s per gamma; fig-quan iii: a 10-minute runtime at frame B).
 defaults: [profile_schema, _self_]
 name: paper
 time_s: 10.0
@@ -6,3 +8,16 @@ seeds: 1
 instances: 8   # one 10 s run per instance, as the paper (8 runs per gamma)
 fixed_time_s: 10.0
 fixed_seeds: 16
+hook_time_s: 300.0      # tab-scenarios hook: 300 s, 5 runs
+hook_seeds: 5
+hook_frame_step: 1
+hook_b_time_s: 600.0    # fig-quan iii: 10 minutes
+hook_b_seeds: 5
+band_time_s: 300.0
+band_seeds: 5
+qual_time_s: 300.0      # fig-qual: 5-12 runs of 5 minutes per frame
+qual_seeds: 12
+qual_frame_step: 1
+phys_time_s: 200.0      # fig-phys: 8 runs per point
+phys_seeds: 8
+tori_time_s: 200.0

@@ -1,0 +1,50 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+
+# %% [markdown]
+# # Table `tab-scenarios`: the scenarios, generated from the configs
+#
+# One row per sfx scenario: workspace dimension, DoF (from the model of frame 0; the band
+# has one frame per n_b), rigid or not, the energies (E_g gravity, E_e elastic), planner,
+# runtime per run and runs per frame of the given profile, BIT*'s samples per batch
+# (`conf/planner/bitstar.yaml`), number of frames; the paper's column beside it where the
+# paper has the scenario (its `shovel` is our `fish`). The paper's full table follows.
+
+# %% tags=["parameters"]
+profile = "quick"
+store = "results"
+out_dir = "reports/scenarios_table"
+n_jobs = 2
+progress = True
+
+# %%
+from pathlib import Path
+
+from sfx.reports import write_json, write_table
+from sfx.studies import scenario_table as st
+
+out = Path(out_dir)
+out.mkdir(parents=True, exist_ok=True)
+table = st.scenario_table(profile)
+write_table(table, out / "tab-scenarios", caption=f"sfx scenarios at profile `{profile}` "
+            "(runtime_s: s per run; runs: runs per frame), the paper's values as paper_*.")
+table
+
+# %%
+paper = st.paper_table()
+write_table(paper, out / "tab-scenarios-paper", caption="The paper's tab-scenarios (runtime "
+            "per iteration per run, runs per iteration, samples per batch of BIT*).")
+write_json({"profile": profile, "table": table.to_dict(orient="records"),
+            "paper": paper.to_dict(orient="records")}, out / "summary.json")
+paper

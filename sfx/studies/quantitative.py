@@ -1,0 +1,159 @@
+"""The quantitative studies of figure ``fig-quan`` and table ``tab``: the ring on the hook
+(27 frames; convergence and planners at frame B) and the band on the wrist (n_b = 3..9).
+
+Every run goes through :func:`sfx.studies.runner.run_many` (result store, joblib
+processes). A *configuration* is ``(label, estimator, planner, extra overrides)``; the
+paper's method is plain BIT*, sfx's recommended one adds the certified seed path and the
+bottleneck refinement (``estimator.seed_path=true estimator.refine=0.5``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from sfx.result import EscapeResult
+from sfx.studies.runner import run_many
+from sfx.studies.scenarios import overrides, row
+
+Configuration = tuple[str, str, str, tuple[str, ...]]
+
+SFX_RECOMMENDED: tuple[str, ...] = ("estimator.seed_path=true", "estimator.refine=0.5")
+BITSTAR: Configuration = ("BIT*", "optimal", "bitstar", ())
+BITSTAR_SFX: Configuration = ("BIT* + seed + refine (sfx)", "optimal", "bitstar",
+                              SFX_RECOMMENDED)
+HOOK_ESTIMATORS: tuple[Configuration, ...] = (
+    BITSTAR, ("binary", "binary", "rrt", ()), ("conservative", "conservative", "rrt", ()),
+)
+HOOK_B_CONFIGS: tuple[Configuration, ...] = HOOK_ESTIMATORS + (
+    ("Informed RRT*", "optimal", "informed_rrtstar", ()), ("RRT*", "optimal", "rrtstar", ()),
+    ("SORRT*", "optimal", "sorrtstar", ()), BITSTAR_SFX,
+)
+BITSTAR_SEED: Configuration = ("BIT* + seed (sfx)", "optimal", "bitstar",
+                               ("estimator.seed_path=true",))
+BAND_CONFIGS: tuple[Configuration, ...] = (BITSTAR, BITSTAR_SFX)
+
+# Table `tab` of the paper: deviation from the reference at hook frame B (%), 300 s x 5 runs.
+PAPER_TAB: dict[str, tuple[float, float]] = {
+    "BIT*": (4.02, 0.61), "binary": (4.53, 1.01), "conservative": (5.54, 0.62),
+    "AIT*": (10.33, 0.90), "Informed RRT*": (15.43, 2.53), "RRT*": (18.71, 1.97),
+}
+NOT_BOUND = "not available in the OMPL Python bindings"
+
+
+def run_grid(
+    scenario: str, frames: Sequence[int], configs: Sequence[Configuration], time_s: float,
+    seeds: Sequence[int], *, store: str = "results", n_jobs: int = 2, progress: bool = True,
+) -> tuple[pd.DataFrame, dict[str, list[EscapeResult]]]:
+    """Every (configuration, frame, seed): the tidy rows (with ``method``) and the results
+    by ``"<method>@<frame>"`` (for anytime traces)."""
+    keys = [(c, f, s) for c in configs for f in frames for s in seeds]
+    res = run_many([overrides(scenario, f, c[1], c[2], time_s, s, store, c[3])
+                    for c, f, s in keys], n_jobs=n_jobs, progress=progress, desc=scenario)
+    rows, groups = [], {}
+    for (c, f, _), r in zip(keys, res, strict=True):
+        rows.append({"method": c[0], **row(r)})
+        groups.setdefault(f"{c[0]}@{f}", []).append(r)
+    return pd.DataFrame(rows), groups
+
+
+def frame_references(scenario: str) -> pd.DataFrame:
+    """Per frame of ``scenario``: label, reference (J or NaN), its note, and the params."""
+    from sfx.config import compose
+    from sfx.scenarios import frames_of, load_scene
+
+    cfg = compose([f"scenario={scenario}"]).scenario
+    rows = []
+    for f in frames_of(cfg):
+        scene = load_scene(cfg, f.index)
+        try:
+            rows.append({"frame": f.index, "label": f.label,
+                         "reference": np.nan if scene.reference is None else scene.reference,
+                         "reference_note": scene.reference_note, **dict(f.params)})
+        finally:
+            scene.close()
+    return pd.DataFrame(rows)
+
+
+def per_frame(df: pd.DataFrame, value: str = "escape_energy") -> pd.DataFrame:
+    """Per method and frame: mean and std over the runs that found a certified path."""
+    d = df.assign(_v=df[value].where(np.isfinite(df[value])))
+    g = d.groupby(["method", "frame", "label"], sort=False)
+    out = g.agg(mean=("_v", "mean"), std=("_v", "std"), found=("_v", "count"),
+                runs=("seed", "count"), reference=("reference", "first"),
+                e_start=("e_start", "first")).reset_index()
+    out["std"] = out["std"].fillna(0.0)
+    out["rel_error_pct"] = 100 * (out["mean"] - out["reference"]) / out["reference"]
+    return out
+
+
+def trace_matrix(results: Sequence[EscapeResult], grid: np.ndarray,
+                 scale: float = 1.0) -> np.ndarray:
+    """Best cost of each run at the times of ``grid`` (inf before its first path) / scale."""
+    out = np.full((len(results), len(grid)), np.inf)
+    for i, r in enumerate(results):
+        if not r.trace:
+            continue
+        t = np.array([row_[0] for row_ in r.trace])
+        c = np.array([row_[2] for row_ in r.trace])
+        if math.isfinite(r.escape_energy):  # the certified value closes the trace
+            t, c = np.append(t, r.wall_time_s), np.append(c, r.escape_energy)
+        c = np.minimum.accumulate(c)
+        idx = np.searchsorted(t, grid, side="right") - 1
+        out[i] = np.where(idx >= 0, c[np.clip(idx, 0, None)], np.inf) / scale
+    return out
+
+
+def convergence_stats(groups: dict[str, Sequence[EscapeResult]], time_s: float,
+                      scale: float = 1.0, n: int = 100) -> pd.DataFrame:
+    """Mean and std over runs of the best cost vs time, where every run has a path."""
+    grid = np.linspace(0.0, time_s, n)
+    rows = []
+    for label, results in groups.items():
+        m = trace_matrix(results, grid, scale)
+        all_found = np.isfinite(m).all(axis=0)
+        with np.errstate(invalid="ignore"):
+            mean = np.where(all_found, m.mean(axis=0), np.nan)
+            std = np.where(all_found, m.std(axis=0), np.nan)
+        rows += [{"method": label, "time_s": t, "mean": a, "std": b,
+                  "found": int(np.isfinite(m[:, k]).sum()), "runs": len(results)}
+                 for k, (t, a, b) in enumerate(zip(grid, mean, std, strict=True))]
+    return pd.DataFrame(rows)
+
+
+def planner_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Table ``tab``: deviation from the reference (%) per planner, ours beside the paper's."""
+    rows = []
+    for method, d in df.groupby("method", sort=False):
+        err = 100 * d["rel_error"].dropna()
+        rows.append({"planner": method, "sfx_mean_pct": err.mean() if len(err) else np.nan,
+                     "sfx_std_pct": err.std(ddof=0) if len(err) else np.nan,
+                     "found": f"{len(err)}/{len(d)}",
+                     "paper_mean_pct": PAPER_TAB.get(method, (np.nan,))[0],
+                     "paper_std_pct": PAPER_TAB.get(method, (np.nan, np.nan))[1],
+                     "note": "sfx's recommended configuration" if "sfx" in method else ""})
+    rows.insert(3, {"planner": "AIT*", "sfx_mean_pct": np.nan, "sfx_std_pct": np.nan,
+                    "found": "-", "paper_mean_pct": PAPER_TAB["AIT*"][0],
+                    "paper_std_pct": PAPER_TAB["AIT*"][1], "note": NOT_BOUND})
+    return pd.DataFrame(rows)
+
+
+def band_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Per n_b: DoF, the paper's reference and, per configuration, our mean and error (%)."""
+    p = per_frame(df)
+    out = p[p["method"] == p["method"].iloc[0]][["frame", "label", "reference"]].copy()
+    out.insert(2, "n_b", [int(lbl[1:]) for lbl in out["label"]])
+    out.insert(3, "dof", 3 * out["n_b"])
+    for method, d in p.groupby("method", sort=False):
+        d = d.set_index("frame")
+        tag = "sfx" if "sfx" in method else "bitstar"
+        out[f"{tag}_mean"] = d.loc[out["frame"], "mean"].to_numpy()
+        out[f"{tag}_error_pct"] = d.loc[out["frame"], "rel_error_pct"].to_numpy()
+        out[f"{tag}_found"] = [f"{a}/{b}" for a, b in
+                               zip(d.loc[out["frame"], "found"], d.loc[out["frame"], "runs"],
+                                   strict=True)]
+    out["paper_error_pct"] = "figure only"
+    return out.reset_index(drop=True)
