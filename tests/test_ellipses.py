@@ -56,7 +56,10 @@ def test_grid_reports_a_cage_as_infinite():
 
 @pytest.mark.parametrize("planner", ["bitstar", "rrtstar"])
 def test_optimal_certified_upper_bound(fixed_problem, planner):
-    r = estimate("optimal", fixed_problem, planner=planner, seed=0, budget=Budget(time_s=2.0),
+    # an iteration budget (about 1 s on an idle 2-core machine): the result does not
+    # depend on the machine's load
+    budget = Budget(time_s=60.0, iterations={"bitstar": 30_000, "rrtstar": 1_000}[planner])
+    r = estimate("optimal", fixed_problem, planner=planner, seed=0, budget=budget,
                  settings=PlannerSettings(samples_per_batch=1000, rewire_factor=0.5)
                  if planner == "bitstar" else PlannerSettings())
     assert r.certified
@@ -90,9 +93,11 @@ def test_sublevel_estimators(fixed_problem, name):
 
 def test_hybrid_cost_trades_energy_for_length(fixed_problem):
     s = PlannerSettings(samples_per_batch=1000, rewire_factor=0.5)
-    r0 = estimate("optimal", fixed_problem, seed=0, gamma=0.0, budget=Budget(time_s=2), settings=s)
-    r10 = estimate("optimal", fixed_problem, seed=0, gamma=10.0, budget=Budget(time_s=2),
-                   settings=s)
+    b = Budget(time_s=60.0, iterations=30_000)  # deterministic, ~1 s on an idle machine
+    r0 = estimate("optimal", fixed_problem, seed=0, gamma=0.0, budget=b, settings=s)
+    r10 = estimate("optimal", fixed_problem, seed=0, gamma=10.0, budget=b, settings=s)
+    assert r0.certified
+    assert r10.certified
     assert r10.path_length < r0.path_length
     assert r10.escape_energy >= r0.escape_energy
     assert r10.hybrid_cost == pytest.approx(r10.escape_energy + 10 * r10.path_length)
