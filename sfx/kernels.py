@@ -29,38 +29,50 @@ def band_energy(pts: np.ndarray, closed: bool, k: np.ndarray, rest: np.ndarray) 
 
 
 @njit(cache=True)
-def _seg_seg_dist2(p1, q1, p2, q2) -> float:
-    eps = 1e-15
-    d1 = q1 - p1
-    d2 = q2 - p2
-    r = p1 - p2
-    a = d1 @ d1
-    e = d2 @ d2
-    f = d2 @ r
-    if a <= eps and e <= eps:
-        s = 0.0
-        t = 0.0
-    elif a <= eps:
-        s = 0.0
-        t = min(max(f / e, 0.0), 1.0)
-    else:
-        c = d1 @ r
-        if e <= eps:
-            t = 0.0
-            s = min(max(-c / a, 0.0), 1.0)
+def closest_on_segments(a, b, c, d):
+    """Closest points of segments a-b and c-d (Ericson 5.1.9) in scalar arithmetic:
+    their parameters s, t and the vector from the point on c-d to the point on a-b."""
+    d1x, d1y, d1z = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    d2x, d2y, d2z = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+    rx, ry, rz = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+    aa = d1x * d1x + d1y * d1y + d1z * d1z
+    ee = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    s = t = 0.0
+    if aa <= 1e-15 and ee > 1e-15:
+        t = min(max(f / ee, 0.0), 1.0)
+    elif aa > 1e-15:
+        cc = d1x * rx + d1y * ry + d1z * rz
+        if ee <= 1e-15:
+            s = min(max(-cc / aa, 0.0), 1.0)
         else:
-            b = d1 @ d2
-            denom = a * e - b * b
-            s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > eps * a * e else 0.0
-            t = (b * s + f) / e
+            bb = d1x * d2x + d1y * d2y + d1z * d2z
+            den = aa * ee - bb * bb
+            s = min(max((bb * f - cc * ee) / den, 0.0), 1.0) if den > 1e-15 * aa * ee else 0.0
+            t = (bb * s + f) / ee
             if t < 0.0:
                 t = 0.0
-                s = min(max(-c / a, 0.0), 1.0)
+                s = min(max(-cc / aa, 0.0), 1.0)
             elif t > 1.0:
                 t = 1.0
-                s = min(max((b - c) / a, 0.0), 1.0)
-    diff = (p1 + s * d1) - (p2 + t * d2)
-    return diff @ diff
+                s = min(max((bb - cc) / aa, 0.0), 1.0)
+    return s, t, rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
+
+
+@njit(cache=True)
+def segment_box_disjoint(a, b, lo, hi) -> bool:
+    """Whether the bounding box of segment a-b misses the box lo..hi."""
+    for k in range(3):
+        if min(a[k], b[k]) > hi[k] or max(a[k], b[k]) < lo[k]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _seg_seg_dist2(p1, q1, p2, q2) -> float:
+    """Squared distance between segments p1-q1 and p2-q2."""
+    _, _, ex, ey, ez = closest_on_segments(p1, q1, p2, q2)
+    return ex * ex + ey * ey + ez * ez
 
 
 @njit(cache=True)

@@ -60,6 +60,7 @@ from sfx.analytic import CapsuleWorld
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
 from sfx.geometry import Capsule, Pose, Sphere, quat_from_z_to
+from sfx.kernels import closest_on_segments, segment_box_disjoint
 from sfx.models import Band
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
 from sfx.scenarios.base import Camera, ScenarioSpec, Scene
@@ -144,46 +145,6 @@ def capsule_shapes(capsules: Capsules) -> list[Sphere | Capsule]:
 
 
 @njit(cache=True)
-def _closest(a, b, c, d):
-    """Closest points of segments a-b and c-d (Ericson 5.1.9) in scalar arithmetic:
-    their parameters s, t and the vector from the point on c-d to the point on a-b."""
-    d1x, d1y, d1z = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    d2x, d2y, d2z = d[0] - c[0], d[1] - c[1], d[2] - c[2]
-    rx, ry, rz = a[0] - c[0], a[1] - c[1], a[2] - c[2]
-    aa = d1x * d1x + d1y * d1y + d1z * d1z
-    ee = d2x * d2x + d2y * d2y + d2z * d2z
-    f = d2x * rx + d2y * ry + d2z * rz
-    s = t = 0.0
-    if aa <= 1e-15 and ee > 1e-15:
-        t = min(max(f / ee, 0.0), 1.0)
-    elif aa > 1e-15:
-        cc = d1x * rx + d1y * ry + d1z * rz
-        if ee <= 1e-15:
-            s = min(max(-cc / aa, 0.0), 1.0)
-        else:
-            bb = d1x * d2x + d1y * d2y + d1z * d2z
-            den = aa * ee - bb * bb
-            s = min(max((bb * f - cc * ee) / den, 0.0), 1.0) if den > 1e-15 * aa * ee else 0.0
-            t = (bb * s + f) / ee
-            if t < 0.0:
-                t = 0.0
-                s = min(max(-cc / aa, 0.0), 1.0)
-            elif t > 1.0:
-                t = 1.0
-                s = min(max((bb - cc) / aa, 0.0), 1.0)
-    return s, t, rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
-
-
-@njit(cache=True)
-def _disjoint(a, b, lo, hi) -> bool:
-    """Whether the bounding box of segment a-b misses the box lo..hi."""
-    for k in range(3):
-        if min(a[k], b[k]) > hi[k] or max(a[k], b[k]) < lo[k]:
-            return True
-    return False
-
-
-@njit(cache=True)
 def _straps_hit(x, ends, p0, p1, r, lo, hi) -> np.ndarray:
     """Open straps (N, 3 n) between ``ends`` (2, 3) touching capsules: box screen, then
     the exact segment distance; a segment at exactly the radius is free."""
@@ -198,9 +159,9 @@ def _straps_hit(x, ends, p0, p1, r, lo, hi) -> np.ndarray:
         for i in range(n_pts + 1):
             a, b = pts[i], pts[i + 1]
             for j in range(p0.shape[0]):
-                if _disjoint(a, b, lo[j], hi[j]):
+                if segment_box_disjoint(a, b, lo[j], hi[j]):
                     continue
-                _, _, ex, ey, ez = _closest(a, b, p0[j], p1[j])
+                _, _, ex, ey, ez = closest_on_segments(a, b, p0[j], p1[j])
                 if ex * ex + ey * ey + ez * ez < r[j] * r[j]:
                     out[n] = True
                     break
@@ -328,9 +289,9 @@ def _flow_gradient(q, k, rest, p0, p1, r, lo, hi, skin, kc):
             grad[i + 1] += g
             grad[i] -= g
         for j in range(p0.shape[0]):
-            if _disjoint(a, b, lo[j], hi[j]):
+            if segment_box_disjoint(a, b, lo[j], hi[j]):
                 continue
-            s, _, ex, ey, ez = _closest(a, b, p0[j], p1[j])
+            s, _, ex, ey, ez = closest_on_segments(a, b, p0[j], p1[j])
             dist = np.sqrt(ex * ex + ey * ey + ez * ez)
             pen = r[j] + skin - dist
             if pen > 0.0:
