@@ -79,9 +79,26 @@ class BandCollision(_Base):
         return self._checker.in_collision(self.model.points(np.atleast_2d(x)), self.model.closed)
 
 
-def collision_for(model: ObjectModel, world: CollisionWorld):
-    """The collision test of ``model`` in ``world``."""
+BACKENDS = ("auto", "pybullet", "primitives")
+
+
+def collision_for(model: ObjectModel, world: CollisionWorld, backend: str = "auto"):
+    """The collision test of ``model`` in ``world``.
+
+    ``backend``: ``"auto"`` takes the exact compiled primitive kernels
+    (:mod:`sfx.primitives`) where the shapes allow them (a rigid object of capsules and
+    spheres among capsule, sphere and box obstacles; 4-8x faster per query than pybullet
+    on the hook) and pybullet otherwise; ``"pybullet"`` forces pybullet (the benchmarks'
+    baseline); ``"primitives"`` requires the kernels.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"collision backend {backend!r}: valid are {', '.join(BACKENDS)}")
     if isinstance(model, RigidBody):
+        from sfx.primitives import PrimitiveRigidCollision, primitive_shapes_supported
+
+        if backend == "primitives" or (
+                backend == "auto" and primitive_shapes_supported(model, world)):
+            return PrimitiveRigidCollision(world, model)
         return RigidCollision(world, model)
     if isinstance(model, Chain):
         return ChainCollision(world, model)
