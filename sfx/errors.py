@@ -9,8 +9,18 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 
+def _rebuild(cls: type, args: tuple, state: dict) -> SfxError:
+    err = Exception.__new__(cls)
+    err.args = args
+    err.__dict__.update(state)
+    return err
+
+
 class SfxError(Exception):
     """Base class of every error sfx raises on purpose."""
+
+    def __reduce__(self):  # picklable whatever the subclass' __init__ takes (joblib workers)
+        return _rebuild, (type(self), self.args, dict(self.__dict__))
 
 
 class InvalidConfig(SfxError, ValueError):

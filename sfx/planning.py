@@ -328,6 +328,49 @@ class HybridObjective(EnergyObjective):
         return self._cost(max(ea, eb), la + lb)
 
 
+class FullPythonObjective(EnergyObjective):
+    """:class:`EnergyObjective` with every cost method a Python override, as a first
+    binding of an objective would have it (the benchmarks' baseline). The answers are
+    the same: the extra overrides return what OMPL's C++ defaults return."""
+
+    def identityCost(self):  # noqa: N802
+        return ob.Cost(0.0)
+
+    def infiniteCost(self):  # noqa: N802
+        return ob.Cost(math.inf)
+
+    def isCostBetterThan(self, c1, c2):  # noqa: N802
+        return c1.value() < c2.value()
+
+    def motionCostHeuristic(self, s1, s2):  # noqa: N802
+        return ob.Cost(0.0)
+
+    def costToGo(self, s, goal):  # noqa: N802
+        return ob.Cost(0.0)
+
+
+@dataclass(frozen=True)
+class PlanImpl:
+    """How :func:`plan` talks to OMPL; the defaults are the fast ones.
+
+    ``objective``: ``"lean"`` overrides only ``stateCost``, ``motionCost`` and
+    ``combineCosts``; ``"full"`` every cost method (:class:`FullPythonObjective`).
+    ``motion_validator``: ``"edge"`` checks a whole edge in one Python call
+    (:class:`MotionValidator`); ``"discrete"`` is OMPL's ``DiscreteMotionValidator``,
+    one Python validity call per interpolated state at the problem's resolution.
+    """
+
+    objective: str = "lean"
+    motion_validator: str = "edge"
+
+    def __post_init__(self) -> None:
+        if self.objective not in ("lean", "full"):
+            raise InvalidConfig("impl.objective", self.objective, "'lean' or 'full'")
+        if self.motion_validator not in ("edge", "discrete"):
+            raise InvalidConfig("impl.motion_validator", self.motion_validator,
+                                "'edge' or 'discrete'")
+
+
 class PlannerOverrun(RuntimeError):
     """Raised from a cost callback when a planner ignores its termination condition.
 
@@ -377,6 +420,8 @@ class PlanOutcome:
     wall_time_s: float = 0.0
     counters: Counters = field(default_factory=Counters)
     overrun: bool = False
+    bound_trace: list[tuple[float, float]] = field(default_factory=list)
+    """Rows ``(time_s, C(sigma))`` each time a better path passed the certificate."""
 
 
 def plan(
@@ -395,6 +440,7 @@ def plan(
     stop: Callable[[float], bool] | None = None,
     prune_sublevel: bool = False,
     initial_path: np.ndarray | None = None,
+    impl: PlanImpl | None = None,
 ) -> PlanOutcome:
     """Run one OMPL planner on a problem.
 
@@ -411,6 +457,7 @@ def plan(
         sublevel set X_c(x_init) of Eq. 3 (an informed sampler for the max-energy cost).
     initial_path : a path known before planning (e.g. :func:`sfx.seeds.best_seed`); if it
         passes the certificate it is the bound to beat from the start.
+    impl : how OMPL is driven (:class:`PlanImpl`; the benchmarks' baselines).
 
     The seed is set through ``ompl.util.RNG.setSeed`` before any OMPL sampler exists.
     """
@@ -422,10 +469,15 @@ def plan(
     io = StateIO(problem.model.kind, problem.model.dim)
     space = make_space(problem)
     si = ob.SpaceInformation(space)
+    impl = impl or PlanImpl()
     vc = ValidityChecker(si, problem, io, counters, energy_limit)
     mv = MotionValidator(si, problem, io, counters, energy_limit)
     si.setStateValidityChecker(vc)
-    si.setMotionValidator(mv)
+    if impl.motion_validator == "edge":
+        si.setMotionValidator(mv)
+    else:
+        si.setStateValidityCheckingResolution(
+            min(1.0, problem.resolution / space.getMaximumExtent()))
     si.setup()
     pdef = ob.ProblemDefinition(si)
     start = si.allocState()
@@ -439,7 +491,8 @@ def plan(
         obj = (
             HybridObjective(si, problem, io, counters, gamma)
             if gamma > 0
-            else EnergyObjective(si, problem, io, counters)
+            else (FullPythonObjective if impl.objective == "full" else EnergyObjective)(
+                si, problem, io, counters)
         )
         pdef.setOptimizationObjective(obj)
     elif objective != "feasible":
@@ -453,6 +506,7 @@ def plan(
     has_best = hasattr(pl, "bestCost") and obj is not None
     state = {"n": 0, "next": 0.0, "best": math.inf}
     kept: dict[str, object] = {"path": None, "cost": math.inf}
+    bound_trace: list[tuple[float, float]] = []
     if initial_path is not None:
         # a certified path known before planning (a seed): the bound to beat, and with
         # sublevel pruning the planner samples below it from the start
@@ -462,6 +516,7 @@ def plan(
             kept["path"], kept["cost"] = np.asarray(initial_path), c
             state["best"] = c
             trace.append((0.0, 0, c))
+            bound_trace.append((0.0, c))
             if prune_sublevel:
                 vc.energy_limit = mv.energy_limit = min(energy_limit, c)
     t0 = time.perf_counter()
@@ -485,6 +540,7 @@ def plan(
             cost = cert.cost + gamma * path_length(path)
             if cost < kept["cost"]:
                 kept["path"], kept["cost"] = path, cost
+                bound_trace.append((time.perf_counter() - t0, cost))
 
     def record(now: float) -> bool:
         """Trace the best cost; True when it improved."""
@@ -548,7 +604,7 @@ def plan(
     cost = state["best"] if path is not None else math.inf
     if path is not None and not math.isfinite(cost):
         cost = _path_cost(problem, path, gamma)
-    out = PlanOutcome(path, cost, trace, state["n"], now - t0, counters, overrun)
+    out = PlanOutcome(path, cost, trace, state["n"], now - t0, counters, overrun, bound_trace)
     if isinstance(obj, HybridObjective):
         obj._pairs.clear()
     return out

@@ -174,10 +174,27 @@ class EscapeProblem:
         v = np.asarray(x)[..., self.model.bounded_indices]
         return np.all((v >= self.low) & (v <= self.high), axis=-1)
 
+    def in_bounds_one(self, x: np.ndarray) -> bool:
+        """:meth:`in_bounds` of one configuration (a Python loop beats numpy's overheads
+        for a few bounded coordinates)."""
+        box = self.__dict__.get("_box_list")
+        if box is None:
+            idx = self.model.bounded_indices
+            box = self._box_list = (list(zip(idx.tolist(), self.low.tolist(),
+                                             self.high.tolist(), strict=True))
+                                    if len(idx) <= 8 else ())
+        if box:
+            xs = x.tolist()
+            for i, lo, hi in box:
+                if not lo <= xs[i] <= hi:
+                    return False
+            return True
+        v = x[self.model.bounded_indices]
+        return bool((v >= self.low).all() and (v <= self.high).all())
+
     def valid_one(self, x: np.ndarray, energy_limit: float = math.inf) -> bool:
         """:meth:`valid` for one configuration (the validity checker's hot path)."""
-        v = x[self.model.bounded_indices]
-        if not ((v >= self.low).all() and (v <= self.high).all()):
+        if not self.in_bounds_one(x):
             return False
         if energy_limit != math.inf and self.model.energy(x) > self.e_start + energy_limit:
             return False
@@ -213,7 +230,7 @@ class EscapeProblem:
         res = self.resolution / (self.certify_factor if dense else 1)
         # bounded coordinates (positions, joint angles, band points) interpolate linearly
         # and the bounds are a box: the end points decide
-        if not (self.in_bounds(a) and self.in_bounds(b)):
+        if not (self.in_bounds_one(a) and self.in_bounds_one(b)):
             return False, math.inf
         exact = self.collision.motion_free(a, b)
         if exact is False:

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,6 +43,9 @@ class Refined:
     proposals: int
     accepted: int
     wall_time_s: float
+    trace: list[tuple[float, float]] = field(default_factory=list)
+    """Rows ``(time_s, bottleneck - E(x_init))`` as accepted moves lowered it (every move
+    is checked at the certificate's resolution)."""
 
 
 def densify(problem: EscapeProblem, path: np.ndarray, spacing: float) -> np.ndarray:
@@ -112,6 +115,8 @@ def refine_bottleneck(
     euclid = problem.model.kind in ("point", "band")
     sigma = 2.0 * res
     proposals = accepted = 0
+    trace: list[tuple[float, float]] = []
+    last = max(max(e), max(em)) if em else max(e)
     while True:
         if iterations is not None:
             if proposals >= iterations:
@@ -167,6 +172,10 @@ def refine_bottleneck(
             p[k], e[k] = v, new_e[k]
         for j, v in new_em.items():
             em[j] = v
+        bott = max(max(e), max(em))
+        if bott < last - 1e-9 * abs(last):
+            last = bott
+            trace.append((time.perf_counter() - t0, bott - problem.e_start))
         # keep neighbours close: split edges that grew beyond twice the spacing
         for j in range(hi, lo - 2, -1):
             a, b = p[j], p[j + 1]
@@ -177,4 +186,5 @@ def refine_bottleneck(
                 em[j:j + 1] = [problem.edge(a, mid, dense=True)[1],
                                  problem.edge(mid, b, dense=True)[1]]
     bott = max(max(e), max(em)) if em else max(e)
-    return Refined(np.asarray(p), float(bott), proposals, accepted, time.perf_counter() - t0)
+    return Refined(np.asarray(p), float(bott), proposals, accepted, time.perf_counter() - t0,
+                   trace)

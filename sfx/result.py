@@ -26,6 +26,8 @@ class EscapeResult:
         search within a finite budget only makes it likely).
     planner_cost : the planner's own best cost (motion-checking resolution, uncertified).
     trace : anytime trace, rows ``(time_s, iterations, best planner cost)``.
+    bound_trace : anytime certified bound, rows ``(time_s, C(sigma))``: when a path that
+        passed the dense certificate first lowered the bound (the hybrid cost for gamma > 0).
     path : the certified escape path, shape (n, dim), or ``None``.
     planner_overrun : the planner ignored its termination condition and was stopped at
         a hard deadline (see :class:`sfx.planning.PlannerOverrun`); the result stands.
@@ -55,6 +57,7 @@ class EscapeResult:
     n_motion_checks: int = 0
     n_edges: int = 0
     trace: list[tuple[float, int, float]] = field(default_factory=list)
+    bound_trace: list[tuple[float, float]] = field(default_factory=list)
     path: np.ndarray | None = None
     certificate_note: str = ""
     planner_overrun: bool = False
@@ -88,6 +91,7 @@ class EscapeResult:
         d = asdict(self)
         d["path"] = None if self.path is None or not with_path else np.asarray(self.path).tolist()
         d["trace"] = [list(map(float, row)) for row in self.trace]
+        d["bound_trace"] = [list(map(float, row)) for row in self.bound_trace]
         return d
 
     def to_json(self, with_path: bool = False) -> str:
@@ -97,6 +101,7 @@ class EscapeResult:
     def from_dict(cls, d: dict[str, Any]) -> EscapeResult:
         d = {k: _unfinite(v) for k, v in d.items()}
         d["trace"] = [tuple(_unfinite(x) for x in r) for r in d.get("trace", [])]
+        d["bound_trace"] = [tuple(_unfinite(x) for x in r) for r in d.get("bound_trace", [])]
         if d.get("path") is not None:
             d["path"] = np.asarray(d["path"], dtype=float)
         known = set(cls.__dataclass_fields__)

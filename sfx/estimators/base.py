@@ -61,8 +61,15 @@ def certified_result(
     lower_bound_kind: str | None = None,
     scenario: str = "",
     frame: int = 0,
+    bound_trace: list | None = None,
 ) -> EscapeResult:
-    """Certify ``path`` (Eq. 4, dense re-check) and pack an :class:`EscapeResult`."""
+    """Certify ``path`` (Eq. 4, dense re-check) and pack an :class:`EscapeResult`.
+
+    ``bound_trace``: rows ``(time_s, certified bound)``; by default the trace's finite
+    values (the sublevel searches trace the cost of certified paths only).
+    """
+    if bound_trace is None:
+        bound_trace = [(float(t), float(c)) for t, _, c in trace if math.isfinite(c)]
     energy, certified, note, length, hybrid = math.inf, False, "no path found", None, None
     n_cert = 0
     if path is not None:
@@ -94,6 +101,7 @@ def certified_result(
         n_motion_checks=counters.motion_checks,
         n_edges=counters.motion_costs,
         trace=trace,
+        bound_trace=[(float(t), float(c)) for t, c in bound_trace],
         path=path if certified else None,
         certificate_note=note,
     )

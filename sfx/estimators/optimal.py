@@ -69,8 +69,10 @@ def optimal(
         initial_path=initial,
     )
     path, trace, wall = out.path, list(out.trace), out.wall_time_s
+    bounds = list(out.bound_trace)
     if refine > 0 and path is not None:
-        path, wall = _refined(problem, path, budget.time_s - wall, refine_its, seed, trace, wall)
+        path, wall = _refined(problem, path, budget.time_s - wall, refine_its, seed, trace, wall,
+                              bounds)
     result = certified_result(
         problem,
         path,
@@ -84,22 +86,29 @@ def optimal(
         planner_cost=out.planner_cost,
         gamma=gamma,
         frame=frame,
+        bound_trace=bounds,
     )
     result.planner_overrun = out.overrun
     return result
 
 
 def _refined(problem: EscapeProblem, path, time_s: float, iterations: int | None, seed: int,
-             trace: list, wall: float):
-    """The better certified path of ``path`` and its refinement; the trace gets a row."""
+             trace: list, wall: float, bounds: list):
+    """The better certified path of ``path`` and its refinement; the trace gets a row and
+    ``bounds`` the refinement's improvements below the planner's certified bound."""
     from sfx.refine import refine_bottleneck
 
     cert = problem.certify(path)
     ref = refine_bottleneck(problem, path, max(time_s, 0.0), seed=seed, iterations=iterations)
     new = problem.certify(ref.path)
+    t_ref = wall
     wall += ref.wall_time_s
     if new.valid and (not cert.valid or new.cost < cert.cost):
         its = trace[-1][1] if trace else 0
         trace.append((wall, its, new.cost))
+        best = bounds[-1][1] if bounds else math.inf
+        bounds.extend((t_ref + t, c) for t, c in ref.trace if c < best and c >= new.cost)
+        if not bounds or bounds[-1][1] > new.cost:
+            bounds.append((wall, new.cost))
         return ref.path, wall
     return path, wall
