@@ -1,4 +1,5 @@
-"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``frames``, ``reproduce``, ``notebooks``."""
+"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``frames``, ``reproduce``, ``bench``,
+``notebooks``."""
 
 from __future__ import annotations
 
@@ -43,3 +44,12 @@ def notebooks(session: nox.Session) -> None:
     """Execute every notebook at the smoke profile (what the notebook tests do)."""
     session.install("-e", ".[test]")
     session.run("pytest", "tests/test_notebooks.py", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def bench(session: nox.Session) -> None:
+    """Benchmarks into reports/bench/ (~30 min; ``-- --suite smoke`` checks the code in
+    ~1 min, ``-- --only throughput ablation`` runs parts, ``-- --reproduce`` also times
+    the quick reproduce from an empty store)."""
+    session.install("-e", ".")
+    session.run("python", "-m", "sfx.bench", *session.posargs)

@@ -5,6 +5,8 @@ defaults:
   - estimator: optimal
   - planner: bitstar
   - profile: quick
+  - optional tuned: ${scenario}_${estimator}
+  - optional tuned_planner: ${scenario}_${planner}
   - override hydra/launcher: joblib
   - _self_
 

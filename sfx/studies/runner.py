@@ -27,13 +27,18 @@ def run_many(
     n_jobs: int = 2,
     progress: bool = True,
     desc: str = "runs",
+    tuned: bool = False,
 ) -> list[EscapeResult]:
     """Compose and run every override list; runs already in their store are not redone.
+
+    Studies spell out every configuration they compare, so the scenario-tuned defaults
+    (``conf/tuned/``, ``conf/tuned_planner/``) are left out unless ``tuned`` (or an override names ``tuned``).
 
     Results come back in the order of ``overrides``. Processes, not threads: OMPL's
     bindings never release the GIL.
     """
-    cfgs = [compose(list(o)) for o in overrides]
+    cfgs = [compose(list(o) if tuned or any("tuned" in x.split("=")[0] for x in o)
+                    else ["~tuned", "~tuned_planner", *o]) for o in overrides]
     results: list[EscapeResult | None] = [None] * len(cfgs)
     todo = []
     for i, cfg in enumerate(cfgs):

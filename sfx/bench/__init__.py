@@ -1,0 +1,1 @@
+"""Benchmarks (``nox -s bench``): see :mod:`sfx.bench.suite`."""
