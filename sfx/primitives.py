@@ -6,13 +6,10 @@ batch of poses, without pybullet:
 
 * capsule–capsule: the squared distance between the two axes (Ericson, *Real-Time
   Collision Detection*, 5.1.9) against the squared sum of the radii;
-* capsule–box: in the box's frame the distance between the capsule's axis and the box is
-  zero if the segment crosses the box (slab clipping), and otherwise the least of the end
-  points' distances to the box and the axis' distances to the box's 12 edges. That is
-  exact: at a closest pair off the box, the box point lies on a face, an edge or a
-  corner; on a face interior the distance to the face's plane is monotone along a segment
-  that does not cross it, so an end point attains it, or the segment is parallel to the
-  face and reaches an edge at the same distance.
+* capsule–box: in the box's frame the squared distance between the capsule's axis and
+  the box, ``sum_k max(|a_k + t d_k| - h_k, 0)^2``, is convex in t and a quadratic
+  between the parameters where the axis crosses a face plane; each piece is minimised in
+  closed form, so the distance is exact.
 
 Every pair is screened by bounding spheres first. Contact (distance equal to the sum of
 radii) counts as free, as in :class:`sfx.analytic.CapsuleWorld`. The tests cross-check
@@ -33,7 +30,8 @@ from sfx.kernels import _seg_seg_dist2
 from sfx.models import RigidBody
 from sfx.world import CollisionWorld
 
-__all__ = ["PrimitiveRigidCollision", "primitive_shapes_supported", "rigid_hits"]
+__all__ = ["PrimitiveRigidCollision", "obstacle_rows", "polyline_hits",
+           "primitive_shapes_supported", "rigid_hits"]
 
 _CAPS = 8   # p0 (3), p1 (3), radius, bounding radius (about the mid point)
 _BOXES = 17  # centre (3), rotation (9, row major, box axes as columns), half extents (3),
@@ -87,94 +85,86 @@ def primitive_shapes_supported(model: RigidBody, world: CollisionWorld) -> bool:
 
 
 @njit(cache=True)
-def _point_box_d2(p, he) -> float:
-    d2 = 0.0
-    for k in range(3):
-        v = abs(p[k]) - he[k]
-        if v > 0.0:
-            d2 += v * v
-    return d2
+def _segment_box_d2(a, b, he) -> float:
+    """Squared distance between segment a-b and the box |x_k| <= he_k (box frame).
 
-
-@njit(cache=True)
-def _segment_crosses_box(a, b, he) -> bool:
-    """Slab clipping of segment a-b against the box |x_k| <= he_k."""
-    t0, t1 = 0.0, 1.0
+    Exact: d^2(t) = sum_k max(|a_k + t d_k| - he_k, 0)^2 is convex, and a quadratic of t
+    between the (at most six) parameters where the segment crosses a face plane; each
+    piece is minimised in closed form.
+    """
+    ts = np.empty(8)
+    n = 0
+    ts[n] = 0.0
+    n += 1
     for k in range(3):
         d = b[k] - a[k]
-        if abs(d) < 1e-300:
-            if a[k] < -he[k] or a[k] > he[k]:
-                return False
-        else:
-            u = (-he[k] - a[k]) / d
-            v = (he[k] - a[k]) / d
-            if u > v:
-                u, v = v, u
-            t0 = max(t0, u)
-            t1 = min(t1, v)
-            if t0 > t1:
-                return False
-    return True
-
-
-@njit(cache=True)
-def _segment_box_d2(a, b, he) -> float:
-    """Squared distance between segment a-b and the box |x_k| <= he_k (box frame)."""
-    if _segment_crosses_box(a, b, he):
-        return 0.0
-    best = min(_point_box_d2(a, he), _point_box_d2(b, he))
-    p = np.empty(3)
-    q = np.empty(3)
-    for k in range(3):  # the 4 edges along axis k
-        i, j = (k + 1) % 3, (k + 2) % 3
-        for si in (-1.0, 1.0):
-            for sj in (-1.0, 1.0):
-                p[k], q[k] = -he[k], he[k]
-                p[i] = q[i] = si * he[i]
-                p[j] = q[j] = sj * he[j]
-                d2 = _seg_seg_dist2(a, b, p, q)
-                if d2 < best:
-                    best = d2
+        if d != 0.0:
+            for h in (-he[k], he[k]):
+                t = (h - a[k]) / d
+                if 0.0 < t < 1.0:
+                    ts[n] = t
+                    n += 1
+    ts[n] = 1.0
+    n += 1
+    for i in range(1, n):  # insertion sort of <= 8 values
+        v = ts[i]
+        j = i - 1
+        while j >= 0 and ts[j] > v:
+            ts[j + 1] = ts[j]
+            j -= 1
+        ts[j + 1] = v
+    best = np.inf
+    for i in range(n - 1):
+        t0, t1 = ts[i], ts[i + 1]
+        tm = 0.5 * (t0 + t1)
+        num = den = 0.0
+        for k in range(3):  # the faces this piece lies outside of
+            d = b[k] - a[k]
+            p = a[k] + tm * d
+            if p > he[k]:
+                off = a[k] - he[k]
+            elif p < -he[k]:
+                off = a[k] + he[k]
+            else:
+                continue
+            num += off * d
+            den += d * d
+        t = min(max(-num / den, t0), t1) if den > 0.0 else t0
+        d2 = 0.0
+        for k in range(3):
+            v = abs(a[k] + t * (b[k] - a[k])) - he[k]
+            if v > 0.0:
+                d2 += v * v
+        if d2 < best:
+            best = d2
     return best
 
 
 @njit(cache=True)
-def _pose_hits(pose, obj, caps, boxes, bound) -> bool:
-    qx, qy, qz, qw = pose[3], pose[4], pose[5], pose[6]
-    n = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
-    qx, qy, qz, qw = qx / n, qy / n, qz / n, qw / n
-    r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
-    r10, r11, r12 = 2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)
-    r20, r21, r22 = 2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)
-    a = np.empty(3)
-    b = np.empty(3)
-    la = np.empty(3)
-    lb = np.empty(3)
-    # obstacles near the object's bounding sphere (centre = its reference point)
-    px, py, pz = pose[0], pose[1], pose[2]
-    near_c = np.empty(caps.shape[0], dtype=np.bool_)
+def _near(cx, cy, cz, bound, caps, boxes, near_c, near_b) -> None:
+    """Obstacles whose bounding spheres meet the sphere (c, bound)."""
     for j in range(caps.shape[0]):
-        mx = 0.5 * (caps[j, 0] + caps[j, 3]) - px
-        my = 0.5 * (caps[j, 1] + caps[j, 4]) - py
-        mz = 0.5 * (caps[j, 2] + caps[j, 5]) - pz
+        mx = 0.5 * (caps[j, 0] + caps[j, 3]) - cx
+        my = 0.5 * (caps[j, 1] + caps[j, 4]) - cy
+        mz = 0.5 * (caps[j, 2] + caps[j, 5]) - cz
         rr = bound + caps[j, 7]
         near_c[j] = mx * mx + my * my + mz * mz <= rr * rr
-    near_b = np.empty(boxes.shape[0], dtype=np.bool_)
     for j in range(boxes.shape[0]):
-        mx, my, mz = boxes[j, 0] - px, boxes[j, 1] - py, boxes[j, 2] - pz
+        mx, my, mz = boxes[j, 0] - cx, boxes[j, 1] - cy, boxes[j, 2] - cz
         rr = bound + boxes[j, 15]
         near_b[j] = mx * mx + my * my + mz * mz <= rr * rr
-    for i in range(obj.shape[0]):
-        x, y, z = obj[i, 0], obj[i, 1], obj[i, 2]
-        a[0] = r00 * x + r01 * y + r02 * z + px
-        a[1] = r10 * x + r11 * y + r12 * z + py
-        a[2] = r20 * x + r21 * y + r22 * z + pz
-        x, y, z = obj[i, 3], obj[i, 4], obj[i, 5]
-        b[0] = r00 * x + r01 * y + r02 * z + px
-        b[1] = r10 * x + r11 * y + r12 * z + py
-        b[2] = r20 * x + r21 * y + r22 * z + pz
-        ri, bi = obj[i, 6], obj[i, 7]
+
+
+@njit(cache=True)
+def _segments_hit(P, Q, rad, caps, boxes, near_c, near_b) -> bool:
+    """Does a capsule ``P[i]-Q[i]`` of radius ``rad[i]`` come closer than contact to a near
+    obstacle? (One call per configuration: the loops stay in one compiled function.)"""
+    la, lb = np.empty(3), np.empty(3)
+    for i in range(P.shape[0]):
+        a, b, ri = P[i], Q[i], rad[i]
         cx, cy, cz = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
+        hx, hy, hz = b[0] - cx, b[1] - cy, b[2] - cz
+        bi = np.sqrt(hx * hx + hy * hy + hz * hz) + ri
         for j in range(caps.shape[0]):
             if not near_c[j]:
                 continue
@@ -195,13 +185,42 @@ def _pose_hits(pose, obj, caps, boxes, bound) -> bool:
             if mx * mx + my * my + mz * mz > rr * rr:
                 continue
             for k in range(3):  # into the box frame: R^T (p - c)
-                la[k] = (boxes[j, 3 + k] * (a[0] - boxes[j, 0]) + boxes[j, 6 + k] * (a[1] - boxes[j, 1])
+                la[k] = (boxes[j, 3 + k] * (a[0] - boxes[j, 0])
+                         + boxes[j, 6 + k] * (a[1] - boxes[j, 1])
                          + boxes[j, 9 + k] * (a[2] - boxes[j, 2]))
-                lb[k] = (boxes[j, 3 + k] * (b[0] - boxes[j, 0]) + boxes[j, 6 + k] * (b[1] - boxes[j, 1])
+                lb[k] = (boxes[j, 3 + k] * (b[0] - boxes[j, 0])
+                         + boxes[j, 6 + k] * (b[1] - boxes[j, 1])
                          + boxes[j, 9 + k] * (b[2] - boxes[j, 2]))
-            if _segment_box_d2(la, lb, boxes[j, 12:15]) < ri * ri:
+            far = False
+            for k in range(3):  # the segment's box, grown by ri, misses the box
+                h = boxes[j, 12 + k] + ri
+                if min(la[k], lb[k]) >= h or max(la[k], lb[k]) <= -h:
+                    far = True
+                    break
+            if not far and _segment_box_d2(la, lb, boxes[j, 12:15]) < ri * ri:
                 return True
     return False
+
+
+@njit(cache=True)
+def _pose_hits(pose, obj, caps, boxes, bound, P, Q) -> bool:
+    qx, qy, qz, qw = pose[3], pose[4], pose[5], pose[6]
+    n = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    qx, qy, qz, qw = qx / n, qy / n, qz / n, qw / n
+    r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
+    r10, r11, r12 = 2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)
+    r20, r21, r22 = 2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)
+    px, py, pz = pose[0], pose[1], pose[2]
+    for i in range(obj.shape[0]):
+        for e, out in ((0, P), (3, Q)):
+            x, y, z = obj[i, e], obj[i, e + 1], obj[i, e + 2]
+            out[i, 0] = r00 * x + r01 * y + r02 * z + px
+            out[i, 1] = r10 * x + r11 * y + r12 * z + py
+            out[i, 2] = r20 * x + r21 * y + r22 * z + pz
+    near_c = np.empty(caps.shape[0], dtype=np.bool_)
+    near_b = np.empty(boxes.shape[0], dtype=np.bool_)
+    _near(px, py, pz, bound, caps, boxes, near_c, near_b)
+    return _segments_hit(P, Q, obj[:, 6], caps, boxes, near_c, near_b)
 
 
 @njit(cache=True)
@@ -213,12 +232,47 @@ def rigid_hits(poses, obj, caps, boxes, bound) -> np.ndarray:
     bounding radius about its reference point.
     """
     out = np.zeros(poses.shape[0], dtype=np.bool_)
+    P, Q = np.empty((obj.shape[0], 3)), np.empty((obj.shape[0], 3))
     for n in range(poses.shape[0]):
-        out[n] = _pose_hits(poses[n], obj, caps, boxes, bound)
+        out[n] = _pose_hits(poses[n], obj, caps, boxes, bound, P, Q)
     return out
 
 
-# ----------------------------------------------------------------------------- adapter
+@njit(cache=True)
+def polyline_hits(verts, r, caps, boxes) -> np.ndarray:
+    """Collision flags of capsule chains: ``verts`` (N, m + 1, 3) are the axes' vertices
+    (link j from vertex j to j + 1), ``r`` the links' radius (m,)."""
+    out = np.zeros(verts.shape[0], dtype=np.bool_)
+    near_c = np.empty(caps.shape[0], dtype=np.bool_)
+    near_b = np.empty(boxes.shape[0], dtype=np.bool_)
+    m = verts.shape[1]
+    for n in range(verts.shape[0]):
+        cx, cy, cz = verts[n, :, 0].mean(), verts[n, :, 1].mean(), verts[n, :, 2].mean()
+        bound = 0.0
+        for k in range(m):
+            dx, dy, dz = verts[n, k, 0] - cx, verts[n, k, 1] - cy, verts[n, k, 2] - cz
+            bound = max(bound, np.sqrt(dx * dx + dy * dy + dz * dz))
+        _near(cx, cy, cz, bound + r.max(), caps, boxes, near_c, near_b)
+        out[n] = _segments_hit(verts[n, :-1], verts[n, 1:], r, caps, boxes, near_c, near_b)
+    return out
+
+
+# ----------------------------------------------------------------------------- adapters
+
+
+def obstacle_rows(world: CollisionWorld) -> tuple[np.ndarray, np.ndarray]:
+    """The kernels' capsule and box rows of every obstacle of ``world`` (its poses now)."""
+    caps, boxes = [], []
+    for o in world.obstacles.values():
+        for s in o.shapes:
+            if isinstance(s, Box):
+                boxes.append(_box_row(s, o.pose))
+            elif isinstance(s, Capsule | Sphere):
+                caps.append(_capsule_row(s, o.pose))
+            else:
+                raise TypeError(f"obstacle {o.name!r}: no kernel for {type(s).__name__} "
+                                "(capsules/spheres/boxes only)")
+    return np.array(caps).reshape(-1, _CAPS), np.array(boxes).reshape(-1, _BOXES)
 
 
 class PrimitiveRigidCollision:
@@ -235,13 +289,7 @@ class PrimitiveRigidCollision:
         self.world = world
         ident = Pose()
         self.obj = np.array([_capsule_row(s, ident) for s in model.shapes])
-        caps, boxes = [], []
-        for o in world.obstacles.values():
-            for s in o.shapes:
-                (boxes if isinstance(s, Box) else caps).append(
-                    _box_row(s, o.pose) if isinstance(s, Box) else _capsule_row(s, o.pose))
-        self.caps = np.array(caps).reshape(-1, _CAPS)
-        self.boxes = np.array(boxes).reshape(-1, _BOXES)
+        self.caps, self.boxes = obstacle_rows(world)
         ends = np.concatenate([self.obj[:, 0:3], self.obj[:, 3:6]])
         self.bound = float(np.max(np.linalg.norm(ends, axis=1) + np.tile(self.obj[:, 6], 2)))
         self._min_feature = min(world.min_feature_size(), min_feature_size(list(model.shapes)))
@@ -266,3 +314,31 @@ class PrimitiveRigidCollision:
 def shapes_of(world: CollisionWorld) -> list[Shape]:
     """Every obstacle shape of ``world`` (for tests and pictures)."""
     return [s for o in world.obstacles.values() for s in o.shapes]
+
+
+class PrimitiveChainCollision:
+    """:class:`sfx.problem.Collision` of a capsule chain among primitive obstacles.
+
+    ``model.kinematics(x)`` must return ``(positions, quaternions, vertices)`` with the
+    links' axes from vertex j to j + 1 (:class:`sfx.scenarios.fish.FishChain`); every
+    link has ``model.radius``. The obstacles' poses are read at construction.
+    """
+
+    def __init__(self, world: CollisionWorld, model) -> None:
+        self.world, self.model = world, model
+        self.caps, self.boxes = obstacle_rows(world)
+        self.radius = np.full(len(model.lengths), float(model.radius))
+        self._min_feature = min(world.min_feature_size(), 2.0 * float(model.radius))
+        self.n_queries = 0
+
+    @property
+    def min_feature(self) -> float:
+        return self._min_feature
+
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
+        return None
+
+    def in_collision(self, x: np.ndarray) -> np.ndarray:
+        verts = self.model.kinematics(np.atleast_2d(x))[2]
+        self.n_queries += verts.shape[0]
+        return polyline_hits(verts, self.radius, self.caps, self.boxes)

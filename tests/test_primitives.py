@@ -49,6 +49,27 @@ def test_hook_kernel_agrees_with_pybullet_on_every_pose():
     scene.close()
 
 
+def test_fish_chain_kernel_agrees_with_pybullet():
+    from sfx.primitives import PrimitiveChainCollision
+    from sfx.scenarios.fish import FishCollision
+
+    scene = load_scene(compose(["scenario=fish"]).scenario, "D")
+    pr = scene.problem
+    assert isinstance(pr.collision, PrimitiveChainCollision)
+    pyb = FishCollision(scene.world, pr.model)
+    rng = np.random.default_rng(2)
+    x = np.tile(pr.start, (2000, 1))
+    x[:, :3] += rng.normal(0.0, 0.02, (2000, 3))
+    q = x[:, 3:7] + rng.normal(0.0, 0.1, (2000, 4))
+    x[:, 3:7] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    x[:, 7:] += rng.normal(0.0, 0.3, (2000, x.shape[1] - 7))
+    a, b = pyb.in_collision(x), pr.collision.in_collision(x)
+    assert 0.3 < b.mean() < 0.99
+    assert np.array_equal(a, b)
+    assert not pr.collision.in_collision(pr.start)[0]
+    scene.close()
+
+
 def test_boxes_and_spheres_against_exact_distances():
     """A capsule object among a rotated box and a sphere: flags equal the exact test."""
     world = CollisionWorld()

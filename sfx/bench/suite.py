@@ -75,7 +75,8 @@ def _throughput_scenes(s: Suite):
     for n in (4, 5, 6, 7, 8, 9):
         yield f"band n_b={n} ({3 * n} DoF)", "band", f"n{n}", [("pybullet ray tests", "pybullet")]
     yield "mask (18 DoF)", "mask", 43, [("generic capsule kernel", "capsules")]
-    yield "fish (15 DoF)", "fish", "D", [("pybullet, no broad phase", "pybullet")]
+    yield "fish (15 DoF)", "fish", "D", [("pybullet + bounding-box broad phase", "fishcoll"),
+                                         ("pybullet, no broad phase", "pybullet")]
 
 
 def _baseline_problem(scene, how: str):
@@ -88,6 +89,14 @@ def _baseline_problem(scene, how: str):
 
         world = mesh_world(scene.world)
         return with_backend(scene.problem, world, "pybullet"), world
+    if how == "fishcoll":
+        from copy import copy
+
+        from sfx.scenarios.fish import FishCollision
+
+        p = copy(scene.problem)
+        p.collision = FishCollision(scene.world, scene.problem.model)
+        return p, None
     if how == "capsules":
         from copy import copy
 

@@ -43,6 +43,7 @@ from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
 from sfx.geometry import Box, Capsule, Pose, Shape, aabb, quat_from_z_to
 from sfx.models import Chain, G, slerp
+from sfx.primitives import PrimitiveChainCollision
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
 from sfx.scenarios.base import Camera, ScenarioSpec, Scene
 from sfx.world import BulletClient, CollisionWorld, _primitive_args, pb, quiet_fds
@@ -452,7 +453,9 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
     check(cfg)
     model = fish_model(cfg)
     world = planning_world(cfg, frame)
-    collision = FishCollision(world, model)
+    # exact compiled kernels (sfx.primitives): 2-3 us a state against ~20 us for
+    # FishCollision's pybullet queries, with identical answers (tests/test_primitives.py)
+    collision = PrimitiveChainCollision(world, model)
     bottom, top = (float(b[2]) for b in world.obstacle_aabb())
     xy = 0.5 * np.asarray(cfg.table_size[:2]) + cfg.margin
     z_goal, lim = bottom - model.reach - 0.01, np.asarray(model.limits)
