@@ -93,6 +93,12 @@ class PlannerSettings:
     num_samples : FMT*/BFMT* number of samples.
     use_k_nearest : BIT* k-nearest (True) or r-disc (False) neighbourhoods.
     goal_samples : goal states BIT* draws up front (keep small: 10-100).
+    strict_queue_ordering : BIT* re-sorts its edge queue whenever a cost changes (OMPL's
+        default True). With the energy objective's zero heuristics every re-sort calls
+        ``combineCosts`` in Python hundreds of times per edge.
+    delay_rewiring : BIT* delays rewiring until the first solution.
+    pruning : BIT* prunes its graph by the informed set on new solutions.
+    just_in_time_sampling : BIT* samples only as far as the current cost bound needs.
     """
 
     samples_per_batch: int | None = None
@@ -102,6 +108,10 @@ class PlannerSettings:
     num_samples: int | None = None
     use_k_nearest: bool | None = None
     goal_samples: int = 50
+    strict_queue_ordering: bool | None = None
+    delay_rewiring: bool | None = None
+    pruning: bool | None = None
+    just_in_time_sampling: bool | None = None
 
     def apply(self, planner: object, name: str) -> None:
         for key, setter in _SETTERS.items():
@@ -122,6 +132,10 @@ _SETTERS = {
     "goal_bias": "setGoalBias",
     "num_samples": "setNumSamples",
     "use_k_nearest": "setUseKNearest",
+    "strict_queue_ordering": "setStrictQueueOrdering",
+    "delay_rewiring": "setDelayRewiringUntilInitialSolution",
+    "pruning": "setPruning",
+    "just_in_time_sampling": "setJustInTimeSampling",
 }
 
 
