@@ -202,7 +202,7 @@ def grid_reference(instance_seed: int) -> float:
 
 
 CONFIGS_2D = [
-    ("BIT* (sfx default: 300 samples/batch)", ["planner=bitstar"]),
+    ("BIT* (sfx default: 100 samples/batch)", ["planner=bitstar"]),
     ("BIT* plain (1000 samples/batch)", [*PLAIN, "planner=bitstar"]),
     ("RRT*", ["planner=rrtstar"]),
     ("Informed RRT*", ["planner=informed_rrtstar"]),
