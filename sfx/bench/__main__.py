@@ -12,6 +12,7 @@ import argparse
 import json
 import logging
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -22,6 +23,11 @@ from sfx.bench.machine import describe
 from sfx.store import write_atomic
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def _say(text: str) -> None:
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()
 
 
 def _md(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
@@ -183,10 +189,10 @@ def main(argv: list[str] | None = None) -> None:
     t0 = time.perf_counter()
     tabs: dict[str, pd.DataFrame] = {}
     if "throughput" in only:
-        print("bench: throughput", flush=True)
+        _say("bench: throughput")
         tabs["throughput"] = S.throughput(s)
     if "ablation" in only:
-        print("bench: ablation", flush=True)
+        _say("bench: ablation")
         tabs["ablation"] = S.ablation_planner(s)
         tabs["parallel"] = S.ablation_parallel(s)
     cases = []
@@ -198,8 +204,8 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_band(s)
     rows = []
     if cases:
-        print(f"bench: {len(cases)} runs ({len(cases) - len(set(partial.rows) & {c['key'] for c in cases})} "
-              "to do)", flush=True)
+        done = len(set(partial.rows) & {c["key"] for c in cases})
+        _say(f"bench: {len(cases)} runs ({len(cases) - done} to do)")
         rows = S.run_cases(cases, partial, n_jobs=a.jobs, progress=not a.no_progress)
     if "2d" in only:
         tabs["2d"] = S.table_2d(rows)
@@ -213,7 +219,7 @@ def main(argv: list[str] | None = None) -> None:
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     write_summary(out, s, machine, tabs, rows, reproduce, (time.perf_counter() - t0) / 60)
     partial.clear()
-    print(f"bench: wrote {out / 'summary.md'}", flush=True)
+    _say(f"bench: wrote {out / 'summary.md'}")
 
 
 if __name__ == "__main__":
