@@ -46,20 +46,27 @@ class ConservativeEstimator:
 
     ``planner`` is the feasibility planner of each search (``rrt`` as in the paper, or
     ``rrtconnect``); the top-level ``planner`` group configures the optimal estimator.
+    ``iterations_per_search`` (null: off) bounds each search by planner iterations instead
+    of ``iteration_time_s``: with ``budget.iterations`` and a seed the run is deterministic.
     """
 
     name: str = "conservative"
     planner: str = "rrt"
     iteration_time_s: float = 1.0
+    iterations_per_search: int | None = None
 
 
 @dataclass
 class BinaryEstimator:
-    """Algo. 2; ``e_eps`` and ``e_max`` in J (null: automatic)."""
+    """Algo. 2; ``e_eps`` and ``e_max`` in J (null: automatic).
+
+    ``iterations_per_search`` as in :class:`ConservativeEstimator`.
+    """
 
     name: str = "binary"
     planner: str = "rrt"
     iteration_time_s: float = 1.0
+    iterations_per_search: int | None = None
     e_eps: float | None = None
     e_max: float | None = None
 

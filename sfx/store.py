@@ -29,6 +29,11 @@ STORE_VERSION = 2
 """Bumped when a change of sfx invalidates stored results."""
 
 _NOT_HASHED = {"store", "force", "profile"}
+_HASHED_IF_SET = {("estimator", "iterations_per_search"), ("planner", "strict_queue_ordering"),
+                  ("planner", "delay_rewiring"), ("planner", "pruning"),
+                  ("planner", "just_in_time_sampling")}
+"""Settings added after results were stored: left out of the hash while null (their null
+is the behaviour before they existed), so adding them kept every stored key valid."""
 _KEY = re.compile(r"[0-9a-f]{20}")
 
 
@@ -41,6 +46,9 @@ def config_dict(cfg: Any) -> dict[str, Any]:
 def config_key(cfg: Any) -> str:
     """Stable hash of everything in a run's config that can change its result."""
     d = {k: v for k, v in config_dict(cfg).items() if k not in _NOT_HASHED}
+    for group, key in _HASHED_IF_SET:
+        if isinstance(d.get(group), dict) and d[group].get(key, 0) is None:
+            d[group] = {k: v for k, v in d[group].items() if k != key}
     d["_store_version"] = STORE_VERSION
     blob = json.dumps(d, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()[:20]

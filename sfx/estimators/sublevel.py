@@ -1,7 +1,10 @@
 """Iterative sublevel-set search: conservative search (Algo. 1) and binary search (Algo. 2).
 
 Both run RRT inside the sublevel set X_e(x_init) of Eq. 3 (validity: collision-free and
-E <= E(x_init) + e, edges included) for ``iteration_time_s`` per search.
+E <= E(x_init) + e, edges included) for ``iteration_time_s`` per search, or, when
+``iterations_per_search`` is set, for that many planner iterations per search: then a run
+with an iteration budget (``budget.iterations``) and a fixed seed is deterministic, whatever
+the machine's speed (``budget.time_s`` stays a safety net and must not bind).
 """
 
 from __future__ import annotations
@@ -24,12 +27,19 @@ log = logging.getLogger(__name__)
 class _Search:
     """One RRT search after another, sharing the run's budget, counters and trace."""
 
-    def __init__(self, problem, planner, settings, budget, seed, iteration_time_s):
+    def __init__(self, problem, planner, settings, budget, seed, iteration_time_s,
+                 iterations_per_search=None):
         planner_spec(planner, optimizing=False)
         if not (iteration_time_s > 0 and math.isfinite(iteration_time_s)):
             raise InvalidConfig(
                 "estimator.iteration_time_s", iteration_time_s, "a positive number of seconds"
             )
+        if iterations_per_search is not None and not (
+            isinstance(iterations_per_search, int) and iterations_per_search > 0
+        ):
+            raise InvalidConfig("estimator.iterations_per_search", iterations_per_search,
+                                "a positive integer or null")
+        self.per_search = iterations_per_search
         self.problem, self.planner = problem, planner
         self.settings = settings or PlannerSettings()
         self.budget = budget or Budget()
@@ -51,8 +61,13 @@ class _Search:
         """RRT in X_e; returns a certified path and its C(sigma), or (None, inf)."""
         remaining = self.budget.time_s - self.elapsed()
         it = None if self.budget.iterations is None else self.budget.iterations - self.iterations
+        dt = remaining
+        if self.per_search is None:
+            dt = min(self.dt, remaining)
+        else:  # bounded by iterations only: deterministic for a fixed seed
+            it = self.per_search if it is None else min(it, self.per_search)
         out = plan(
-            self.problem, self.planner, self.settings, max(min(self.dt, remaining), 1e-3),
+            self.problem, self.planner, self.settings, max(dt, 1e-3),
             iterations=it, objective="feasible", energy_limit=e,
             seed=self.seed * 1_000_003 + self.k, counters=self.counters,
             trace_interval_s=self.budget.trace_interval_s,
@@ -85,10 +100,16 @@ def conservative(
     budget: Budget | None = None,
     seed: int = 0,
     iteration_time_s: float = 1.0,
+    iterations_per_search: int | None = None,
     frame: int = 0,
 ) -> EscapeResult:
-    """Algo. 1: shrink the upper bound e^ on each path found until the budget ends."""
-    s = _Search(problem, planner, settings, budget, seed, iteration_time_s)
+    """Algo. 1: shrink the upper bound e^ on each path found until the budget ends.
+
+    Each RRT search gets ``iteration_time_s`` seconds or, if set, ``iterations_per_search``
+    planner iterations (see the module docstring).
+    """
+    s = _Search(problem, planner, settings, budget, seed, iteration_time_s,
+                iterations_per_search)
     e_hat, best = math.inf, None
     while not s.exhausted() and not (e_hat <= 1e-12):
         path, c = s.search(_below(e_hat))
@@ -113,6 +134,7 @@ def binary(
     iteration_time_s: float = 1.0,
     e_eps: float | None = None,
     e_max: float | None = None,
+    iterations_per_search: int | None = None,
     frame: int = 0,
 ) -> EscapeResult:
     """Algo. 2: bisection on e between e- and e+, with the e- reset rule.
@@ -121,13 +143,17 @@ def binary(
     RRT path. The search stops at the budget, at e+ ~ 0, or when e+ - e- < ``e_eps``
     (default: 1e-3 of the first e+). The final ``e-`` is returned as a *probabilistic*
     lower bound: a failed search within a finite budget does not prove that no path exists.
+    Each search is bounded as in :func:`conservative`.
     """
-    s = _Search(problem, planner, settings, budget, seed, iteration_time_s)
+    s = _Search(problem, planner, settings, budget, seed, iteration_time_s,
+                iterations_per_search)
     e_minus, e_plus, best = 0.0, math.inf, None
     if e_max is not None:
-        if not e_max > 0:
+        if not (e_max > 0 and math.isfinite(e_max)):
             raise InvalidConfig("estimator.e_max", e_max, "a positive energy in J, or null")
         e_plus = float(e_max)
+    if e_eps is not None and not (e_eps > 0 and math.isfinite(e_eps)):
+        raise InvalidConfig("estimator.e_eps", e_eps, "a positive energy in J, or null")
     while best is None and not s.exhausted():
         path, c = s.search(e_plus)
         if path is not None:
