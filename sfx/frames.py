@@ -138,6 +138,12 @@ class FrameSet:
         missing = [c for c in COLUMNS if c not in table.columns]
         if missing:
             raise InvalidData(str(path), ",".join(missing), "header", "missing", f"columns {list(COLUMNS)}")
+        values = pd.to_numeric(table["value"], errors="coerce")
+        bad = values.isna() & (table["value"].astype(str).str.strip() != "")
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidData(str(path), "value", i + 2, table["value"].iloc[i], "a number")
+        table["value"] = values
         meta_path = d / f"{scenario}.json"
         meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
         frames: list[Frame] = []

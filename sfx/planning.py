@@ -113,7 +113,26 @@ class PlannerSettings:
     pruning: bool | None = None
     just_in_time_sampling: bool | None = None
 
+    def validate(self) -> None:
+        """Refuse values OMPL would reject obscurely or run with uselessly."""
+        checks = {
+            "samples_per_batch": (lambda v: isinstance(v, int) and v > 0, "a positive integer"),
+            "rewire_factor": (lambda v: v > 0 and math.isfinite(v), "a positive number"),
+            "range": (lambda v: v > 0 and math.isfinite(v), "a positive length (C-space units)"),
+            "goal_bias": (lambda v: 0.0 <= v <= 1.0, "a probability in [0, 1]"),
+            "num_samples": (lambda v: isinstance(v, int) and v > 0, "a positive integer"),
+            "goal_samples": (lambda v: isinstance(v, int) and 1 <= v <= 10_000,
+                             "an integer in 1..10000 (BIT* draws them up front)"),
+        }
+        for key, (ok, valid) in checks.items():
+            v = getattr(self, key)
+            if v is None:
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float) or not ok(v):
+                raise InvalidConfig(f"planner.{key}", v, valid)
+
     def apply(self, planner: object, name: str) -> None:
+        self.validate()
         for key, setter in _SETTERS.items():
             value = getattr(self, key)
             if value is None:

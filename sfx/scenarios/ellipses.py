@@ -8,10 +8,12 @@ closure of the free space is free, as in Sec. III).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
@@ -57,6 +59,17 @@ def check_ellipses(ellipses: object, field: str = "scenario.ellipses") -> np.nda
     return arr
 
 
+def check_goal_clear(world: EllipseWorld, field: str = "scenario.ellipses") -> None:
+    """Refuse an ellipse overlapping the goal segment ``[1 - GOAL_SIZE, 1] x {0}``."""
+    a, b = np.array([[GOAL[0] - GOAL_SIZE, GOAL[1]]]), np.array([GOAL])
+    for i, row in enumerate(world.ellipses):
+        if not EllipseWorld(row[None]).segments_free(a, b)[0]:
+            raise InvalidConfig(
+                f"{field}[{i}]", row.tolist(),
+                f"an ellipse clear of the goal segment [{GOAL[0] - GOAL_SIZE:g}, {GOAL[0]:g}] x "
+                f"{{{GOAL[1]:g}}} (the goal must not overlap an obstacle)")
+
+
 class EllipseWorld:
     """Exact collision tests of a point against axis-aligned ellipses."""
 
@@ -74,13 +87,17 @@ class EllipseWorld:
     def in_collision(self, x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         self.n_queries += len(x)
+        if len(x) == 1:  # the validity checker's hot path: compiled, same arithmetic
+            return np.array([_point_hits(x[0, 0], x[0, 1], self._c, self._inv_r)])
         u = (x[:, None, :2] - self._c) * self._inv_r
         return np.any(np.einsum("nkd,nkd->nk", u, u) < INSIDE, axis=1)
 
     def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Exact: does the segment a-b avoid every ellipse interior?"""
+        """Exact: does the segment a-b avoid every ellipse interior? (compiled; the same
+        arithmetic as :meth:`segments_free`)"""
         self.n_queries += 1
-        return bool(self.segments_free(np.asarray(a)[None, :2], np.asarray(b)[None, :2])[0])
+        return not _segment_hits(float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+                                 self._c, self._inv_r)
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Vectorised exact segment test for segment arrays a, b of shape (N, 2).
@@ -161,6 +178,7 @@ def make_problem(
 ) -> EscapeProblem:
     """The escape problem of an ellipse instance (start (0,0), goal (1,0))."""
     world = EllipseWorld(ellipses)
+    check_goal_clear(world)
     if resolution is None:
         # edges are tested exactly; the resolution only spaces the dense certificate
         resolution = 0.25 * world.min_feature
@@ -221,6 +239,9 @@ def _build(cfg: EllipsesScenario, frame: Frame) -> Scene:
         v = getattr(cfg, name)
         if not v > 0:
             raise InvalidConfig(f"scenario.{name}", v, "a positive number")
+    if cfg.resolution is not None and not (cfg.resolution > 0 and math.isfinite(cfg.resolution)):
+        raise InvalidConfig("scenario.resolution", cfg.resolution,
+                            "null or a positive certificate step in m")
     problem = make_problem(inst, mass=cfg.mass, g=cfg.g, resolution=cfg.resolution)
     fixed = cfg.ellipses is None and cfg.instance == "fixed"
     return Scene(
@@ -239,3 +260,36 @@ SPEC = ScenarioSpec(
     description="appendix 2D benchmark: point mass among axis-aligned ellipses",
     stored=False,
 )
+
+
+@njit(cache=True)
+def _point_hits(x, y, c, inv_r) -> bool:
+    for k in range(c.shape[0]):
+        u = (x - c[k, 0]) * inv_r[k, 0]
+        v = (y - c[k, 1]) * inv_r[k, 1]
+        if u * u + v * v < INSIDE:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _segment_hits(ax, ay, bx, by, c, inv_r) -> bool:
+    """Scalar :meth:`EllipseWorld.segments_free` (negated) for one segment."""
+    if bx < ax or (bx == ax and by < ay):  # canonical direction, as the vectorised test
+        ax, ay, bx, by = bx, by, ax, ay
+    lox, hix, loy, hiy = min(ax, bx), max(ax, bx), min(ay, by), max(ay, by)
+    for k in range(c.shape[0]):
+        rx, ry = 1.0 / inv_r[k, 0], 1.0 / inv_r[k, 1]
+        if not (hix > c[k, 0] - rx and lox < c[k, 0] + rx
+                and hiy > c[k, 1] - ry and loy < c[k, 1] + ry):
+            continue
+        px, py = (ax - c[k, 0]) * inv_r[k, 0], (ay - c[k, 1]) * inv_r[k, 1]
+        dx, dy = (bx - ax) * inv_r[k, 0], (by - ay) * inv_r[k, 1]
+        dd = dx * dx + dy * dy
+        t = 0.0
+        if dd > 0:
+            t = min(max(-(px * dx + py * dy) / dd, 0.0), 1.0)
+        mx, my = px + t * dx, py + t * dy
+        if mx * mx + my * my < INSIDE:
+            return True
+    return False

@@ -128,6 +128,11 @@ def check(cfg: HookScenario) -> None:
         v = getattr(cfg, f)
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise InvalidConfig(f"scenario.{f}", v, "a positive number")
+    if cfg.resolution is not None and not (
+            isinstance(cfg.resolution, int | float) and math.isfinite(cfg.resolution)
+            and cfg.resolution > 0):
+        raise InvalidConfig("scenario.resolution", cfg.resolution,
+                            "null or a positive motion-checking step in m")
     for f, lo in (("n_segments", 6), ("bend_segments", 2), ("n_frames", 1)):
         v = getattr(cfg, f)
         if not (isinstance(v, int) and v >= lo):

@@ -430,10 +430,52 @@ def _frame_params(cfg: MaskScenario) -> dict:
 # ----------------------------------------------------------------------------- problem
 
 
+def box_distances(capsules: Capsules, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Distance (m) from each capsule's axis segment to the box ``lo..hi`` (0: it enters).
+
+    The distance from a point moving along a segment to a convex box is convex in the
+    segment parameter, so a ternary search on every segment at once finds its minimum.
+    """
+    p0 = np.array([c[0] for c in capsules], float)
+    d = np.array([c[1] for c in capsules], float) - p0
+
+    def dist(t: np.ndarray) -> np.ndarray:
+        q = p0 + t[:, None] * d
+        return np.linalg.norm(q - np.clip(q, lo, hi), axis=1)
+
+    a, b = np.zeros(len(p0)), np.ones(len(p0))
+    for _ in range(80):
+        m1, m2 = a + (b - a) / 3, b - (b - a) / 3
+        left = dist(m1) <= dist(m2)
+        a, b = np.where(left, a, m1), np.where(left, m2, b)
+    return np.minimum.reduce([dist(a), dist(np.zeros(len(p0))), dist(np.ones(len(p0)))])
+
+
+def check_goal(cfg: MaskScenario, model: Band, capsules: Capsules) -> None:
+    """Refuse a goal box that overlaps an obstacle or holds no relaxed strap."""
+    c, h = np.asarray(cfg.goal_centre, float), float(cfg.goal_half_width)
+    gap = box_distances(capsules, c - h, c + h) - np.array([cap[2] for cap in capsules])
+    if np.any(gap < 0):
+        i = int(np.argmin(gap))
+        what = "the head" if i == 0 else "the ear"
+        raise InvalidConfig("scenario.goal_centre", cfg.goal_centre,
+                            f"a goal box (half width {h:g} m) clear of the obstacles: it "
+                            f"reaches {-gap[i]:.3g} m into {what}")
+    try:
+        model.sample_goal(np.random.default_rng(0), c - h, c + h)
+    except ValueError:
+        raise InvalidConfig(
+            "scenario.goal_centre", cfg.goal_centre,
+            f"a goal box (half width {h:g} m) where the strap can lie relaxed (goal energy "
+            f"0 <= E(x_init)): within rest_lengths of its ends {MASK_TOP} and {MASK_BOTTOM}",
+        ) from None
+
+
 def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask") -> EscapeProblem:
     """The escape problem of the strap at ``x`` (exact capsule collision tests)."""
     _check(cfg)
     model = make_model(cfg)
+    check_goal(cfg, model, obstacle_capsules())
     collision = StrapWorld(obstacle_capsules(), model)
     c, h = np.asarray(cfg.goal_centre, float), float(cfg.goal_half_width)
     return EscapeProblem(

@@ -1,0 +1,436 @@
+"""Bad input at the level a user meets it: overrides of a run, frame tables, data files.
+
+Every case is refused with a message naming the field, the value and what is valid, and
+nothing is written: no result store, no frame table. A few go through the command line
+for the exit status (2 for sfx's errors, Hydra's 1 for what it refuses at load).
+
+``docs/bad_inputs.md`` is the table of these cases and their messages; regenerate it with
+``python tests/test_bad_input.py`` (a test checks it is current).
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hydra.errors import ConfigCompositionException, MissingConfigException
+
+from sfx.config import compose
+from sfx.errors import (
+    InvalidBudget,
+    InvalidConfig,
+    InvalidData,
+    StartInCollision,
+    StartOutOfBounds,
+    UnknownName,
+)
+from sfx.run import run, unknown_key
+
+REPO = Path(__file__).resolve().parent.parent
+FRAMES = REPO / "data" / "frames"
+DOC = REPO / "docs" / "bad_inputs.md"
+HYDRA = "Hydra, at load (before any run)"
+
+Edit = Callable[[Path], None]
+
+
+@dataclass(frozen=True)
+class Case:
+    """A bad input: overrides of one run, optionally on an edited copy of the frames."""
+
+    tried: str
+    overrides: tuple[str, ...] = ()
+    error: type[Exception] = InvalidConfig
+    expect: tuple[str, ...] = ()
+    """Fragments of the message: the field, the value and what is valid."""
+    edit: Edit | None = field(default=None, compare=False)
+    """Edits the copy of ``data/frames`` (or writes a data file) before the run."""
+    load: Callable[[Path], object] | None = field(default=None, compare=False)
+    """Instead of a run: load the data file this callable reads from the folder."""
+
+
+def _set_value(scenario: str, frame: int, coord: str, value: object) -> Edit:
+    def edit(d: Path) -> None:
+        t = pd.read_csv(d / f"{scenario}.csv", keep_default_na=False)
+        t["value"] = t["value"].astype(object)
+        t.loc[(t.frame == frame) & (t.body == "object") & (t.coord == coord), "value"] = value
+        t.to_csv(d / f"{scenario}.csv", index=False)
+    return edit
+
+
+def _edits(*edits: Edit) -> Edit:
+    def edit(d: Path) -> None:
+        for e in edits:
+            e(d)
+    return edit
+
+
+def _drop_column(scenario: str, column: str) -> Edit:
+    def edit(d: Path) -> None:
+        t = pd.read_csv(d / f"{scenario}.csv", keep_default_na=False)
+        t.drop(columns=[column]).to_csv(d / f"{scenario}.csv", index=False)
+    return edit
+
+
+def _perturbation_file(change: Callable[[pd.DataFrame], pd.DataFrame]) -> Edit:
+    from sfx.studies.physical import DEFAULT_FILE
+
+    def edit(d: Path) -> None:
+        change(pd.read_csv(DEFAULT_FILE)).to_csv(d / "levels.csv", index=False)
+    return edit
+
+
+def _load_levels(d: Path) -> object:
+    from sfx.studies.physical import load_perturbation_levels
+
+    return load_perturbation_levels(d / "levels.csv")
+
+
+def _rename_first(column: str, name: str) -> Callable[[pd.DataFrame], pd.DataFrame]:
+    return lambda df: df.assign(**{column: [name] + list(df[column][1:])})
+
+
+S = "scenario="
+CASES: tuple[Case, ...] = (
+    # ------------------------------------------------------------ names and keys (Hydra)
+    Case("unknown scenario", (S + "hooks",), MissingConfigException,
+         ("scenario/hooks", "Available options in 'scenario'", "band", "hook", "tori")),
+    Case("unknown estimator", ("estimator=anneal",), MissingConfigException,
+         ("estimator/anneal", "binary", "conservative", "grid", "optimal")),
+    Case("unknown planner", ("planner=aitstar",), MissingConfigException,
+         ("planner/aitstar", "bitstar", "informed_rrtstar", "rrtstar", "sorrtstar")),
+    Case("feasibility planner of conservative search", ("estimator=conservative",
+         "estimator.planner=bitstar"), UnknownName,
+         ("feasibility planner 'bitstar'", "rrt, rrtconnect")),
+    Case("misspelled key", ("budget.time=3",), InvalidConfig,
+         ("budget.time", "'3'", "iterations, time_s, trace_interval_s")),
+    Case("misspelled scenario key", (S + "hook", "scenario.tube=0.01"), InvalidConfig,
+         ("scenario.tube", "'0.01'", "tube_radius")),
+    Case("misspelled top-level key", ("sede=3",), InvalidConfig,
+         ("sede", "'3'", "budget", "seed")),
+    Case("wrong type", ("budget.time_s=abc",), ConfigCompositionException,
+         ("budget.time_s", "'abc'", "Float")),
+    Case("n_b not an integer", (S + "band", "scenario.n_points=[3.5]"),
+         ConfigCompositionException, ("scenario.n_points", "3.5", "Integer")),
+    # ------------------------------------------------------------ budgets
+    Case("zero time budget", ("budget.time_s=0",), InvalidBudget,
+         ("budget.time_s", "0.0", "a positive number of seconds")),
+    Case("negative iteration budget", ("budget.iterations=-5",), InvalidBudget,
+         ("budget.iterations", "-5", "a positive integer or null")),
+    Case("zero trace interval", ("budget.trace_interval_s=0",), InvalidBudget,
+         ("budget.trace_interval_s", "0.0", "a positive number of seconds")),
+    Case("zero time per RRT search", ("estimator=conservative",
+         "estimator.iteration_time_s=0"), InvalidConfig,
+         ("estimator.iteration_time_s", "0.0", "a positive number of seconds")),
+    Case("zero iterations per RRT search", ("estimator=binary",
+         "estimator.iterations_per_search=0"), InvalidConfig,
+         ("estimator.iterations_per_search", "0", "a positive integer or null")),
+    # ------------------------------------------------------------ estimator settings
+    Case("negative e_eps (binary)", ("estimator=binary", "estimator.e_eps=-1"),
+         InvalidConfig, ("estimator.e_eps", "-1.0", "a positive energy in J, or null")),
+    Case("negative e_max (binary)", ("estimator=binary", "estimator.e_max=-1"),
+         InvalidConfig, ("estimator.e_max", "-1.0", "a positive energy in J, or null")),
+    Case("too few grid cells", ("estimator=grid", "estimator.cells=0"), InvalidConfig,
+         ("estimator.cells", "0", "an integer >= 4")),
+    Case("refine fraction above 1", ("estimator.refine=2",), InvalidConfig,
+         ("estimator.refine", "2.0", "[0, 1)")),
+    Case("negative gamma", ("estimator.gamma=-1",), InvalidConfig,
+         ("estimator.gamma", "-1", "")),
+    # ------------------------------------------------------------ frames
+    Case("frame index out of range", (S + "hook", "frame=99"), InvalidConfig,
+         ("frame", "99", "an index 0..26 (or -27..-1) of scenario hook")),
+    Case("negative frame index out of range", (S + "hook", "frame=-28"), InvalidConfig,
+         ("frame", "-28", "an index 0..26 (or -27..-1)")),
+    Case("unknown frame label", (S + "hook", "frame=Z"), InvalidConfig,
+         ("frame", "'Z'", "a label of scenario hook: A, B, C")),
+    Case("unknown band size", (S + "band", "frame=n12"), InvalidConfig,
+         ("frame", "'n12'", "n3, n4, n5, n6, n7, n8, n9")),
+    Case("frame of a one-frame scenario", (S + "ellipses", "frame=3"), InvalidConfig,
+         ("frame", "3", "an index 0..0")),
+    Case("frame table without its value column", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'value'", "missing", "columns ['frame', 'label'"),
+         edit=_drop_column("hook", "value")),
+    Case("non-numeric value in a frame table", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'value', row 2", "'abc'", "a number"),
+         edit=_set_value("hook", 0, "x", "abc")),
+    # ------------------------------------------------------------ start and goal
+    Case("start in collision (2D)", ("scenario.ellipses=[[0.0,0.0,0.1,0.1]]",),
+         StartInCollision, ("start = [0.0, 0.0]", "in collision", "collision-free")),
+    Case("start in collision (mask strap in the head)", (S + "mask",), StartInCollision,
+         ("start = [0.0, -0.1, 0.0", "in collision", "collision-free"),
+         edit=_edits(_set_value("mask", 0, "x0", 0.0), _set_value("mask", 0, "y0", -0.1),
+                     _set_value("mask", 0, "z0", 0.0))),
+    Case("start out of bounds (hook ring moved 5 m)", (S + "hook",), StartOutOfBounds,
+         ("start[0] (x) = 5.0", "out of bounds", "valid range is [-0.148"),
+         edit=_set_value("hook", 0, "x", 5.0)),
+    Case("start quaternion not unit", (S + "hook",), InvalidConfig,
+         ("start quaternion", "0.2]", "unit norm"), edit=_set_value("hook", 0, "qw", 0.2)),
+    Case("goal overlapping an obstacle (2D)", ("scenario.ellipses=[[1.0,0.0,0.1,0.1]]",),
+         InvalidConfig, ("scenario.ellipses[0]", "[1.0, 0.0, 0.1, 0.1]",
+                         "clear of the goal segment")),
+    Case("goal overlapping an obstacle (mask goal in the head)",
+         (S + "mask", "scenario.goal_centre=[0.3,-0.05,0.0]"), InvalidConfig,
+         ("scenario.goal_centre", "[0.3, -0.05, 0.0]", "clear of the obstacles", "the head")),
+    Case("goal not below the start's energy (no relaxed strap fits)",
+         (S + "mask", "scenario.goal_centre=[-0.4,0.5,0.5]"), InvalidConfig,
+         ("scenario.goal_centre", "[-0.4, 0.5, 0.5]", "lie relaxed", "E(x_init)")),
+    # ------------------------------------------------------------ geometry: ellipses
+    Case("empty ellipse list", ("scenario.ellipses=[]",), InvalidConfig,
+         ("scenario.ellipses", "[]", "a non-empty list of [cx, cy, rx, ry] rows")),
+    Case("negative ellipse semi-axis", ("scenario.ellipses=[[0.5,0.5,-0.1,0.2]]",),
+         InvalidConfig, ("scenario.ellipses[0]", "[0.5, 0.5, -0.1, 0.2]", "must be > 0")),
+    Case("ellipse row of 3 numbers", ("scenario.ellipses=[[0.5,0.5,0.1]]",), InvalidConfig,
+         ("scenario.ellipses", "[[0.5, 0.5, 0.1]]", "[cx, cy, rx, ry] rows")),
+    Case("NaN in an ellipse", ("scenario.ellipses=[[0.5,0.5,nan,0.1]]",), InvalidConfig,
+         ("scenario.ellipses", "nan", "finite numbers only")),
+    Case("unknown ellipse instance", ("scenario.instance=maybe",), InvalidConfig,
+         ("scenario.instance", "'maybe'", "one of fixed, random, given")),
+    Case("negative mass", ("scenario.mass=-1",), InvalidConfig,
+         ("scenario.mass", "-1.0", "a positive number")),
+    Case("negative certificate step", ("scenario.resolution=-0.01",), InvalidConfig,
+         ("scenario.resolution", "-0.01", "null or a positive")),
+    # ------------------------------------------------------------ geometry: hook
+    Case("negative tube radius (hook)", (S + "hook", "scenario.tube_radius=-0.01"),
+         InvalidConfig, ("scenario.tube_radius", "-0.01", "a positive number")),
+    Case("ring of 3 capsules (hook)", (S + "hook", "scenario.n_segments=3"), InvalidConfig,
+         ("scenario.n_segments", "3", "an integer >= 6")),
+    Case("negative motion-checking step (hook)", (S + "hook", "scenario.resolution=-1"),
+         InvalidConfig, ("scenario.resolution", "-1.0", "null or a positive")),
+    # ------------------------------------------------------------ geometry: band
+    Case("empty list of band sizes", (S + "band", "scenario.n_points=[]"), InvalidConfig,
+         ("scenario.n_points", "[]", "a non-empty list of integers >= 3")),
+    Case("band of 2 points (n_b < 3)", (S + "band", "scenario.n_points=[2,4]"),
+         InvalidConfig, ("scenario.n_points", "[2, 4]", "integers >= 3")),
+    Case("negative frustum radius", (S + "band", "scenario.base_radius=-0.1"),
+         InvalidConfig, ("scenario.base_radius", "-0.1", "a positive number of metres")),
+    Case("negative band stiffness", (S + "band", "scenario.stiffness=-2"), InvalidConfig,
+         ("scenario.stiffness", "-2.0", "a positive number or null")),
+    # ------------------------------------------------------------ geometry: mask
+    Case("2 rest lengths for 7 springs (mask)", (S + "mask",
+         "scenario.rest_lengths=[0.5,0.05]"), InvalidConfig,
+         ("scenario.rest_lengths", "[0.5, 0.05]", "seven positive lengths")),
+    Case("empty rest lengths (mask)", (S + "mask", "scenario.rest_lengths=[]"),
+         InvalidConfig, ("scenario.rest_lengths", "[]", "seven positive lengths")),
+    Case("goal centre of 2 numbers (mask)", (S + "mask", "scenario.goal_centre=[0.6,0.0]"),
+         InvalidConfig, ("scenario.goal_centre", "[0.6, 0.0]", "three numbers")),
+    # ------------------------------------------------------------ geometry: fish
+    Case("no joint limits (fish)", (S + "fish", "scenario.limits=[]"), InvalidConfig,
+         ("scenario.limits", "[]", "positive numbers")),
+    Case("negative link radius (fish)", (S + "fish", "scenario.link_radius=-0.01"),
+         InvalidConfig, ("scenario.link_radius", "-0.01", "positive numbers")),
+    Case("table size of 2 numbers (fish)", (S + "fish", "scenario.table_size=[0.6,0.6]"),
+         InvalidConfig, ("scenario.table_size", "[0.6, 0.6]", "3 lengths > 0")),
+    # ------------------------------------------------------------ geometry: bowl and tori
+    Case("no bowls", (S + "bowl", "scenario.bowls=[]"), InvalidConfig,
+         ("scenario.bowls", "[]", "a non-empty list of distinct names")),
+    Case("negative ball radius", (S + "bowl", "scenario.ball_radius=-0.03"), InvalidConfig,
+         ("scenario.ball_radius", "-0.03", "a positive number")),
+    Case("2 rim radii for 3 bowls", (S + "bowl", "scenario.rim_radii=[0.076,0.082]"),
+         InvalidConfig, ("scenario.rim_radii", "[0.076, 0.082]", "3 values (one per bowl)")),
+    Case("unknown object", (S + "bowl", "scenario.objects=[spoon]"), InvalidConfig,
+         ("scenario.objects", "['spoon']", "tennis_ball, tape_roll, glue_stick, banana")),
+    Case("no cuts (tori)", (S + "tori", "scenario.cuts_deg=[]"), InvalidConfig,
+         ("scenario.cuts_deg", "[]", "a non-empty list of distinct angles")),
+    Case("cut of 400 degrees (tori)", (S + "tori", "scenario.cuts_deg=[45,400]"),
+         InvalidConfig, ("scenario.cuts_deg[1]", "400.0", "an angle in (0, 300) degrees")),
+    Case("unknown bowl (tori)", (S + "tori", "scenario.bowl=X"), InvalidConfig,
+         ("scenario.bowl", "'X'", "one of ['S', 'M', 'L']")),
+    # ------------------------------------------------------------ recorded data files
+    Case("perturbation file without its tool column", (), InvalidData,
+         ("levels.csv", "column 'tool'", "'missing'", "columns object, tool"),
+         edit=_perturbation_file(lambda d: d.drop(columns=["tool"])), load=_load_levels),
+    Case("non-numeric perturbation level", (), InvalidData,
+         ("column 'perturbation_level_mean', row 2", "'x'", "a finite number"),
+         edit=_perturbation_file(lambda d: d.assign(
+             perturbation_level_mean=["x"] + list(d["perturbation_level_mean"][1:]))),
+         load=_load_levels),
+    Case("unknown object in the perturbation file", (), InvalidData,
+         ("column 'object', row 2", "'spoon'", "one of ball, glue, banana, tape"),
+         edit=_perturbation_file(_rename_first("object", "spoon")), load=_load_levels),
+    # ------------------------------------------------------------ planner settings
+    Case("negative BIT* batch size", ("planner.samples_per_batch=-5",), InvalidConfig,
+         ("planner.samples_per_batch", "-5", "positive")),
+    Case("negative rewire factor", ("planner.rewire_factor=-1",), InvalidConfig,
+         ("planner.rewire_factor", "-1", "positive")),
+)
+
+
+# ----------------------------------------------------------------------------- running
+
+
+def _snapshot(d: Path) -> dict[str, float]:
+    return {str(p.relative_to(d)): p.stat().st_mtime for p in d.rglob("*")} if d.exists() else {}
+
+
+def attempt(case: Case, tmp: Path) -> BaseException | None:
+    """Run (or load) ``case`` in ``tmp``; the exception raised, or None. Asserts that
+    nothing was written: no store, no new or changed frame table."""
+    frames, store = tmp / "frames", tmp / "store"
+    shutil.copytree(FRAMES, frames)
+    if case.edit is not None:
+        case.edit(frames)
+    before = _snapshot(frames)
+    try:
+        if case.load is not None:
+            case.load(frames)
+        elif (err := unknown_key(list(case.overrides))) is not None:
+            raise err  # what the CLI reports before Hydra composes
+        else:
+            short = [] if any(o.startswith("budget.time_s=") for o in case.overrides) else [
+                "budget.time_s=0.5"]  # a case that is not refused ends soon
+            run(compose([*case.overrides, f"store={store}", f"frames_dir={frames}", *short]))
+    except Exception as err:  # noqa: BLE001 - the test inspects it
+        assert not store.exists(), f"{case.tried}: the store was written"
+        assert _snapshot(frames) == before, f"{case.tried}: frame tables were written"
+        return err
+    return None
+
+
+def message_of(err: BaseException, tmp: Path) -> str:
+    """The message as the CLI prints it (with Hydra's cause), paths made generic."""
+    text = str(err)
+    if isinstance(err, ConfigCompositionException) and err.__cause__ is not None:
+        text += "\n" + str(err.__cause__)
+    return text.replace(str(tmp), "<tmp>").replace(str(REPO), "<repo>")
+
+
+def where(err: BaseException) -> str:
+    """Where it was caught: sfx's innermost function on the traceback, or Hydra."""
+    if isinstance(err, ConfigCompositionException | MissingConfigException):
+        return HYDRA
+    frames = [f for f in traceback.extract_tb(err.__traceback__) if "/sfx/" in f.filename]
+    if not frames:  # raised by the test from what the CLI's check returned
+        return "sfx.run.unknown_key (the CLI, before Hydra)"
+    f = frames[-1]
+    module = "sfx." + f.filename.split("/sfx/", 1)[1].removesuffix(".py").replace("/", ".")
+    return f"{module}.{f.name}"
+
+
+OUTCOMES: dict[str, tuple[str, str, str] | None] = {}
+"""Per case: (error type, where caught, message), or None if accepted (filled by the
+tests, read by the doc's test so that no case runs twice)."""
+
+
+def outcome(case: Case, tmp: Path) -> tuple[BaseException | None, tuple[str, str, str] | None]:
+    err = attempt(case, tmp)
+    out = None if err is None else (type(err).__name__, where(err), message_of(err, tmp))
+    OUTCOMES[case.tried] = out
+    return err, out
+
+
+def check(case: Case, tmp: Path) -> str:
+    err, out = outcome(case, tmp)
+    assert out is not None, f"{case.tried}: accepted"
+    assert isinstance(err, case.error), f"{case.tried}: {type(err).__name__}: {err}"
+    for fragment in case.expect:
+        assert fragment in out[2], f"{case.tried}: {fragment!r} not in {out[2]!r}"
+    return out[2]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.tried for c in CASES])
+def test_bad_input_is_refused_naming_field_value_and_valid(case, tmp_path):
+    check(case, tmp_path)
+
+
+# ----------------------------------------------------------------------------- the CLI
+
+
+def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sfx.run", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(("args", "status", "message"), [
+    (("scenario=hook", "frame=Z"), 2,
+     "error: frame = 'Z' is invalid: an index 0..26, 'all', or a label of scenario hook"),
+    (("scenario.ellipses=[[1.0,0.0,0.1,0.1]]",), 2,
+     "error: scenario.ellipses[0] = [1.0, 0.0, 0.1, 0.1] is invalid: an ellipse clear of"),
+    (("estimator.gama=0.1",), 2,
+     "error: estimator.gama = '0.1' is invalid: 'gama' is not a key of estimator; its keys "
+     "are: gamma, name, refine, seed_path"),
+    (("planner=aitstar",), 1, "Could not find 'planner/aitstar'"),
+])
+def test_cli_exit_status_and_nothing_stored(args, status, message, tmp_path):
+    p = cli(*args, f"store={tmp_path}/s", f"hydra.run.dir={tmp_path}/run", cwd=tmp_path)
+    assert p.returncode == status, p.stderr
+    assert message in p.stderr
+    assert p.stdout.strip() == ""
+    assert not (tmp_path / "s").exists()
+
+
+# ----------------------------------------------------------------------------- the doc
+
+
+def _cell(text: str) -> str:
+    return re.sub(r"\s+", " ", text).strip().replace("|", "\\|")
+
+
+def doc_rows(tmp: Path) -> list[str]:
+    rows = []
+    for i, case in enumerate(CASES):
+        if case.tried not in OUTCOMES:
+            d = tmp / f"case{i}"
+            d.mkdir()
+            outcome(case, d)
+        out = OUTCOMES[case.tried]
+        tried = " ".join(case.overrides)
+        if case.edit is not None:
+            tried = f"{case.tried} (`{tried}`)" if tried else case.tried
+        else:
+            tried = f"{case.tried}: `{tried}`"
+        if out is None:
+            rows.append(f"| {_cell(tried)} | not refused | runs (see below) |")
+            continue
+        kind, caught, text = out
+        rows.append(f"| {_cell(tried)} | {_cell(caught)} | {kind}: {_cell(text)} |")
+    return rows
+
+
+HEADER = """# Bad inputs and what sfx says
+
+Generated by `python tests/test_bad_input.py` from the cases of that file (each run in
+its own store and frames folder: every case leaves both untouched). From the command line
+(`python -m sfx.run ...`) an error prints `error: <message>` and exits with status 2;
+Hydra's own refusals (unknown group options, wrong types) exit with status 1. Paths are
+shown as `<tmp>` (the case's folder) and `<repo>`.
+
+| input tried | where it is caught | message |
+|---|---|---|
+"""
+
+FOOTER = """
+API-level checks of the same kind (a goal box above the start's energy or outside the
+bounds, a goal not below every obstacle) are in `tests/test_errors.py`.
+"""
+
+
+def render_doc(tmp: Path) -> str:
+    return HEADER + "\n".join(doc_rows(tmp)) + "\n" + FOOTER
+
+
+@cache
+def _doc_text() -> str:
+    return DOC.read_text() if DOC.exists() else ""
+
+
+def test_doc_table_is_current(tmp_path):
+    assert render_doc(tmp_path) == _doc_text(), (
+        "docs/bad_inputs.md is stale: run python tests/test_bad_input.py")
+
+
+if __name__ == "__main__":
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as t:
+        DOC.parent.mkdir(parents=True, exist_ok=True)
+        DOC.write_text(render_doc(Path(t)))
+    print(f"wrote {DOC}")  # noqa: T201
