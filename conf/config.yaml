@@ -7,7 +7,7 @@ defaults:
   - profile: quick
   - optional tuned: ${scenario}_${estimator}
   - optional tuned_planner: ${scenario}_${planner}
-  - override hydra/launcher: joblib
+  - override hydra/launcher: cores
   - _self_
 
 seed: 0
@@ -31,5 +31,3 @@ hydra:
     config:
       override_dirname:
         exclude_keys: [store, force]
-  launcher:
-    n_jobs: 2

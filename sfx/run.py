@@ -33,12 +33,22 @@ from sfx.store import ResultStore, config_dict, config_key, write_atomic
 log = logging.getLogger(__name__)
 
 
+def timeout_min(time_s: float) -> int:
+    """A cluster job's time limit (min) for one run of ``time_s`` seconds: the budget plus
+    25 % (certification, a planner's overrun) plus 5 minutes (imports, making frames)."""
+    return math.ceil((1.25 * float(time_s) + 300.0) / 60.0)
+
+
+OmegaConf.register_new_resolver("sfx.timeout_min", timeout_min, replace=True)
+
+
 def estimator_kwargs(cfg: Config) -> dict:
     """Keyword arguments of the configured estimator."""
     est = config_dict(cfg.estimator)
     name = est.pop("name")
     kw: dict = {"budget": Budget(**config_dict(cfg.budget)), "seed": cfg.seed, "frame": cfg.frame}
     if name == "optimal":
+        cfg.planner.validate()
         kw["planner"] = cfg.planner.name
         kw["settings"] = cfg.planner
     kw.update(est)
@@ -111,11 +121,87 @@ def _write_outputs(result: EscapeResult, output_dir: str | Path | None) -> None:
         write_atomic(out / "path.csv", buf.getvalue())
 
 
+def absolute_store(cfg: Config, cwd: str | Path) -> Config:
+    """``cfg`` with a relative store resolved against ``cwd`` (the directory the command
+    ran in), so that jobs started elsewhere (cluster nodes) write to the same store."""
+    if not cfg.store or Path(cfg.store).is_absolute():
+        return cfg
+    return replace(cfg, store=str(Path(cwd) / cfg.store))
+
+
+_OTHER_CONFIG = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd"}
+
+
+def _first_values(args: list[str]) -> list[str] | None:
+    """The config overrides of a command line, each sweep reduced to its first value
+    (``hydra.*`` overrides left out); None if they do not parse (Hydra reports that) or
+    name another config (``--config-path``, ``--config-name``, ...)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    if any(a.split("=")[0] in _OTHER_CONFIG for a in args):
+        return None
+    try:
+        parsed = OverridesParser.create().parse_overrides(
+            [a for a in args if not a.startswith("-")])
+    except Exception:  # noqa: BLE001 - Hydra itself reports what does not parse
+        return None
+    out = []
+    for o in parsed:
+        if o.key_or_group.startswith("hydra"):
+            continue
+        if o.is_sweep_override():
+            out.append(f"{o.get_key_element()}={next(iter(o.sweep_string_iterator()))}")
+        else:
+            out.append(o.input_line)
+    return out
+
+
+def unknown_key(args: list[str]) -> InvalidConfig | None:
+    """The first misspelled key of a command line, as an error listing the valid keys.
+
+    Hydra names a key it does not know but not the keys it does; this composes the
+    command line's config (sweeps at their first value) to say which keys are valid.
+    """
+    from hydra.errors import ConfigCompositionException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
+    from sfx.config import compose
+
+    overrides = _first_values(args)
+    if overrides is None:
+        return None
+    try:
+        compose(overrides)
+    except ConfigCompositionException as err:
+        cause = err.__cause__
+        if not isinstance(cause, ConfigAttributeError | ConfigKeyError):
+            return None
+        key = str(getattr(cause, "full_key", "") or "")
+        given = next((o for o in overrides if o.lstrip("+").split("=", 1)[0] == key), None)
+        if not key or given is None:
+            return None
+        parent, _, name = key.rpartition(".")
+        try:
+            node = compose([o for o in overrides if o is not given])
+            for part in parent.split(".") if parent else []:
+                node = getattr(node, part)
+            keys = sorted(config_dict(node))
+        except Exception:  # noqa: BLE001 - the keys are a courtesy; Hydra's error stands
+            return None
+        return InvalidConfig(key, given.split("=", 1)[1],
+                             f"{name!r} is not a key of {parent or 'the config'}; its keys "
+                             f"are: {', '.join(keys)}")
+    except Exception:  # noqa: BLE001 - other errors are reported by Hydra or by run()
+        return None
+    return None
+
+
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(dcfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
     cfg: Config = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
+    cfg = absolute_store(cfg, HydraConfig.get().runtime.cwd)
     try:
         results = run_frames(cfg, HydraConfig.get().runtime.output_dir)
     except SfxError as err:
@@ -126,5 +212,14 @@ def main(dcfg: DictConfig) -> None:
     sys.stdout.flush()
 
 
-if __name__ == "__main__":
+def cli() -> None:
+    """``python -m sfx.run``: a misspelled key fails with the valid keys, then Hydra runs."""
+    err = unknown_key(sys.argv[1:])
+    if err is not None:
+        sys.stderr.write(f"error: {err}\n")
+        sys.exit(2)
     main()
+
+
+if __name__ == "__main__":
+    cli()

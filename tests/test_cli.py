@@ -23,10 +23,33 @@ def test_every_config_group_composes_and_builds():
               for p in Path(conf_dir()).iterdir() if p.is_dir()}
     assert {"scenario", "estimator", "planner", "profile"} <= set(groups)
     for group, names in groups.items():
+        if group not in ("scenario", "estimator", "planner", "profile"):
+            continue  # tuned defaults and launchers: tested below and in test_scaleout
         for name in names:
             cfg = compose([f"{group}={name}"])
             assert getattr(cfg, group).name == name
     assert build_problem(compose([]).scenario).e_start == 0.0
+
+
+def test_tuned_defaults_apply_to_their_scenario_only_and_switch_off():
+    """Each conf/tuned*/<scenario>_<choice>.yaml sets its values on that scenario's default
+    config, '~tuned ~tuned_planner' gives the plain values back."""
+    import yaml
+
+    plain_hook = compose(["scenario=hook", "~tuned", "~tuned_planner"])
+    assert compose(["scenario=ellipses"]).estimator == plain_hook.estimator  # no ellipses_optimal
+    for group, other in (("tuned", "estimator"), ("tuned_planner", "planner")):
+        for f in sorted((Path(conf_dir()) / group).glob("*.yaml")):
+            scenario, choice = f.stem.rsplit("_", 1)
+            cfg = compose([f"scenario={scenario}", f"{other}={choice}"])
+            plain = compose([f"scenario={scenario}", f"{other}={choice}", "~tuned",
+                             "~tuned_planner"])
+            for sec, values in yaml.safe_load(f.read_text()).items():
+                for key, value in values.items():
+                    assert getattr(getattr(cfg, sec), key) == value, (f.name, sec, key)
+                    assert getattr(getattr(plain, sec), key) != value, (f.name, sec, key)
+    assert compose(["scenario=hook"]).estimator.refine == 0.3
+    assert compose(["scenario=hook", "estimator.refine=0"]).estimator.refine == 0.0
 
 
 def test_misspelled_key_fails_at_load_with_its_name():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Sequence
 
 from joblib import Parallel, delayed
@@ -34,7 +35,8 @@ def run_many(
     Studies spell out every configuration they compare, so the scenario-tuned defaults
     (``conf/tuned/``, ``conf/tuned_planner/``) are left out unless ``tuned`` (or an override names ``tuned``).
 
-    Results come back in the order of ``overrides``. Processes, not threads: OMPL's
+    Results come back in the order of ``overrides``. ``progress=False`` (or the environment
+    variable ``TQDM_DISABLE=1``) turns the progress bar off. Processes, not threads: OMPL's
     bindings never release the GIL.
     """
     cfgs = [compose(list(o) if tuned or any("tuned" in x.split("=")[0] for x in o)
@@ -53,7 +55,8 @@ def run_many(
         gen = Parallel(n_jobs=n_jobs, return_as="generator")(
             delayed(_run_one)(cfgs[i]) for i in todo
         )
-        for i, res in zip(todo, tqdm(gen, total=len(todo), desc=desc, disable=not progress),
+        off = not progress or os.environ.get("TQDM_DISABLE", "") not in ("", "0")
+        for i, res in zip(todo, tqdm(gen, total=len(todo), desc=desc, disable=off),
                           strict=True):
             results[i] = res
     return results  # type: ignore[return-value]

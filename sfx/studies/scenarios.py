@@ -112,11 +112,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--store", default="results")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="reports/scenarios")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
     try:
         df = run_frames(a.scenario, frames=a.frames, estimator=a.estimator, planner=a.planner,
                         time_s=a.time, seeds=a.seeds, extra=a.extra, store=a.store,
-                        n_jobs=a.jobs)
+                        n_jobs=a.jobs, progress=not a.no_progress)
     except SfxError as err:
         sys.stderr.write(f"error: {err}\n")
         return 2
