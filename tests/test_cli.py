@@ -48,7 +48,7 @@ def test_tuned_defaults_apply_to_their_scenario_only_and_switch_off():
                 for key, value in values.items():
                     assert getattr(getattr(cfg, sec), key) == value, (f.name, sec, key)
                     assert getattr(getattr(plain, sec), key) != value, (f.name, sec, key)
-    assert compose(["scenario=hook"]).estimator.refine == 0.3
+    assert compose(["scenario=hook"]).estimator.refine == 0.5
     assert compose(["scenario=hook", "estimator.refine=0"]).estimator.refine == 0.0
 
 

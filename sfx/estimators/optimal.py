@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 from sfx.errors import InvalidConfig
 from sfx.estimators.base import Budget, certified_result, register
@@ -38,6 +39,8 @@ def optimal(
         0 runs the planner alone (the paper's method).
     seed_path : start the planner from the best certified seed path of
         :func:`sfx.seeds.best_seed` (lift / stretch-and-lift motions), if one is valid.
+        Its search is not charged to ``budget.time_s`` but is counted in the result's
+        ``wall_time_s`` and trace times (they run from the estimator's start).
     """
     planner_spec(planner, optimizing=True)
     if not (gamma >= 0 and math.isfinite(gamma)):
@@ -50,11 +53,13 @@ def optimal(
     if iterations is not None and refine > 0:  # deterministic split of an iteration budget
         refine_its = int(round(refine * iterations))
         iterations = max(1, iterations - refine_its)
+    t_start = time.perf_counter()
     initial = None
     if seed_path:
         from sfx.seeds import best_seed
 
         initial = best_seed(problem, seed=seed)
+    t_seed = time.perf_counter() - t_start  # outside the budget, but counted in the times
     out = plan(
         problem,
         planner,
@@ -68,8 +73,9 @@ def optimal(
         prune_sublevel=prune_sublevel,
         initial_path=initial,
     )
-    path, trace, wall = out.path, list(out.trace), out.wall_time_s
-    bounds = list(out.bound_trace)
+    path, wall = out.path, out.wall_time_s + t_seed
+    trace = [(t + t_seed, it, c) for t, it, c in out.trace]
+    bounds = [(t + t_seed, c) for t, c in out.bound_trace]
     if refine > 0 and path is not None:
         path, wall = _refined(problem, path, budget.time_s - wall, refine_its, seed, trace, wall,
                               bounds)
