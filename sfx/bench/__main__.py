@@ -96,8 +96,30 @@ def _targets(tabs: dict, s: S.Suite, reproduce: dict) -> pd.DataFrame:
     return df
 
 
+def _merge_previous(out: Path, s: S.Suite, tabs: dict, rows: list[dict],
+                    measured: dict) -> tuple[dict, list[dict], dict]:
+    """Sections not measured now, taken from the last results.json/runs.csv of the suite."""
+    res, runs = out / "results.json", out / "runs.csv"
+    if not res.exists():
+        return tabs, rows, measured
+    old = json.loads(res.read_text())
+    if old.get("suite") != s.name:
+        return tabs, rows, measured
+    when = old.get("measured", {})
+    for key, table in old.get("tables", {}).items():
+        if key not in tabs:
+            tabs[key] = pd.DataFrame(table)
+            measured[key] = when.get(key, {"commit": old["machine"]["commit"],
+                                           "date": old["machine"]["date"]})
+    if runs.exists():
+        sections = {r["section"] for r in rows}
+        kept = pd.read_csv(runs, keep_default_na=False)
+        rows = [*kept[~kept["section"].isin(sections)].to_dict("records"), *rows]
+    return tabs, rows, measured
+
+
 def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[dict],
-                  reproduce: dict, wall_min: float) -> None:
+                  reproduce: dict, wall_min: float, measured: dict | None = None) -> None:
     parts = [
         "# sfx benchmarks\n",
         f"Suite `{s.name}`, {machine['date']}, commit `{machine['commit']}`, "
@@ -112,6 +134,11 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
         "value, an upper bound).\n",
         "## Targets\n", _md(_targets(tabs, s, reproduce)), "",
     ]
+    stale = sorted({f"{k}: `{v['commit']}` ({v['date']})" for k, v in measured.items()
+                    if v.get("commit") != machine["commit"]}) if measured else []
+    if stale:
+        parts.insert(2, "Sections kept from an earlier run of this suite: " + "; ".join(stale)
+                     + ".\n")
     if "ablation" in tabs:
         parts += ["## Ablation: what each lever gives\n",
                   f"BIT* on hook frame B for {s.ablation_iterations} iterations (seed 0, "
@@ -143,9 +170,12 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                        "per second); ratio = checks/s against sfx's default on the same states."),
         "2d": ("2D ellipse benchmark", f"{s.time_2d:g} s per run, seeds 0..{s.seeds_2d - 1}; "
                "the fixed instance (exact 0.85 J) for every configuration and "
-               f"{s.random_instances} random instances (grid reference, 800^2 cells) for "
-               "sfx's default; t2 = time until the certified bound is within 2 % (inf: "
-               "never), C-bar = certified escape energy / reference."),
+               f"{s.random_instances} random instances for sfx's default. Their reference is "
+               "the grid's certified path value (800^2 cells), exact to about a cell (0.1 %); "
+               "the grid's certified lower bound is the correctness check (a bound below it "
+               "would be wrong: column below_certified_lower_bound). t2 = time until the "
+               "certified bound is within 2 % (inf: never), C-bar = certified escape energy "
+               "/ reference."),
         "hook": ("Hook frame B", f"seeds 0..{s.hook_seeds - 1}; configured runs of each "
                  "budget, and plain BIT*'s certified bound read off its anytime trace."),
         "band": ("Band", f"{s.band_time:g} s per run; sfx default seeds 0..{s.band_seeds - 1}, "
@@ -155,8 +185,12 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
                 "plain BIT* from its anytime trace. ![dof](dof.png)"),
     }
+    measured = measured or {}
     for key, (title, cap) in titles.items():
         if key in tabs:
+            when = measured.get(key, {})
+            if when and when.get("commit") != machine["commit"]:
+                cap += f" Measured at commit `{when['commit']}`, {when['date']}."
             parts += [f"## {title}\n", cap + "\n", _md(tabs[key]), ""]
     if not reproduce:
         parts += ["`sfx.reproduce --profile quick` was not timed (`python -m sfx.bench "
@@ -164,7 +198,7 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
     write_atomic(out / "summary.md", "\n".join(parts) + "\n")
     write_atomic(out / "results.json", json.dumps(
         {"suite": s.name, "machine": machine, "targets": S.TARGETS, "reproduce": reproduce,
-         "tables": {k: v.to_dict("records") for k, v in tabs.items()}},
+         "measured": measured, "tables": {k: v.to_dict("records") for k, v in tabs.items()}},
         indent=1, default=str))
     if rows:
         write_atomic(out / "runs.csv", pd.DataFrame(rows).to_csv(index=False))
@@ -217,7 +251,11 @@ def main(argv: list[str] | None = None) -> None:
         tabs["dof"] = S.table_dof(rows, s)
         S.plot_dof(tabs["dof"], s, out / "dof.png")
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
-    write_summary(out, s, machine, tabs, rows, reproduce, (time.perf_counter() - t0) / 60)
+    measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
+    if a.only:  # keep the other sections of the last benchmark of this suite
+        tabs, rows, measured = _merge_previous(out, s, tabs, rows, measured)
+    write_summary(out, s, machine, tabs, rows, reproduce, (time.perf_counter() - t0) / 60,
+                  measured)
     partial.clear()
     _say(f"bench: wrote {out / 'summary.md'}")
 

@@ -193,12 +193,14 @@ def ablation_parallel(s: Suite) -> pd.DataFrame:
 # ----------------------------------------------------------------------------- accuracy
 
 
-def grid_reference(instance_seed: int) -> float:
+def grid_reference(instance_seed: int) -> tuple[float, float]:
+    """The grid's certified bracket (upper: a certified path's value, lower: no continuous
+    path escapes below it) of a random instance; 800^2 cells."""
     from sfx.run import run
 
     r = run(compose(["scenario=ellipses", "scenario.instance=random",
                      f"scenario.instance_seed={instance_seed}", "estimator=grid", "store="]))
-    return float(r.escape_energy)
+    return float(r.escape_energy), float(r.lower_bound)
 
 
 CONFIGS_2D = [
@@ -219,14 +221,14 @@ def cases_2d(s: Suite) -> list[dict]:
         for seed in range(s.seeds_2d):
             out.append(case("2d", name, [*fixed, *o, f"budget.time_s={s.time_2d}",
                                          "budget.trace_interval_s=0.01", f"seed={seed}"],
-                            instance="fixed", reference=0.85))
+                            instance="fixed", reference=0.85, reference_lower=0.85))
     for i in range(s.random_instances):
-        ref = grid_reference(i)
+        ref, lower = grid_reference(i)
         for seed in range(s.seeds_2d):
             out.append(case("2d", CONFIGS_2D[0][0], [
                 "scenario=ellipses", "scenario.instance=random", f"scenario.instance_seed={i}",
                 "planner=bitstar", f"budget.time_s={s.time_2d}", "budget.trace_interval_s=0.01",
-                f"seed={seed}"], instance=f"random {i}", reference=ref))
+                f"seed={seed}"], instance=f"random {i}", reference=ref, reference_lower=lower))
     return out
 
 
@@ -234,12 +236,12 @@ def cases_hook(s: Suite) -> list[dict]:
     out = []
     for seed in range(s.hook_seeds):
         for t in s.hook_budgets:
-            out.append(case("hook", "sfx default (BIT* + refine 0.3)",
+            out.append(case("hook", "sfx default (BIT* + seed + refine 0.5)",
                             ["scenario=hook", "frame=B", f"budget.time_s={t}", f"seed={seed}"]))
             if t == 30.0 or len(s.hook_budgets) == 1:
-                out.append(case("hook", "BIT* + seed + refine 0.5",
-                                ["scenario=hook", "frame=B", "estimator.seed_path=true",
-                                 "estimator.refine=0.5", f"budget.time_s={t}", f"seed={seed}"]))
+                out.append(case("hook", "BIT* + refine 0.3",
+                                ["scenario=hook", "frame=B", "estimator.seed_path=false",
+                                 "estimator.refine=0.3", f"budget.time_s={t}", f"seed={seed}"]))
         out.append(case("hook", "BIT* plain (anytime)",
                         ["scenario=hook", *PLAIN, "frame=B", f"budget.time_s={max(s.hook_budgets)}",
                          f"seed={seed}"]))
@@ -271,11 +273,14 @@ def table_2d(rows: list[dict]) -> pd.DataFrame:
     df["cbar"] = df["escape_energy"] / df["reference"]
     df["t2"] = [time_to(r, 1.02 * r["reference"]) for r in df.to_dict("records")]
     df["group"] = np.where(df["instance"] == "fixed", "fixed", "random")
+    lower = df["reference_lower"] if "reference_lower" in df else df["reference"]
+    df["below_lower"] = df["escape_energy"] < lower.astype(float) - 1e-12
     g = df.groupby(["group", "name"], sort=False)
     t = g.agg(runs=("cbar", "size"), instances=("instance", "nunique"),
               t2_median_s=("t2", "median"), t2_worst_s=("t2", "max"),
               cbar_mean=("cbar", "mean"), cbar_worst=("cbar", "max"), cbar_min=("cbar", "min"),
-              certified=("certified", "all")).reset_index()
+              certified=("certified", "all"),
+              below_certified_lower_bound=("below_lower", "sum")).reset_index()
     t["meets t2 <= 0.3 s"] = t["t2_median_s"] <= TARGETS["2d_time_to_2pct_median_s"]
     t["meets C-bar"] = (t["cbar_mean"] <= TARGETS["2d_cbar_10s"]) & (
         t["cbar_min"] >= TARGETS["2d_cbar_min"])
