@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sfx.geometry import Box, Capsule, Pose, Shape, Sphere, min_feature_size, quat_rotate
+from sfx.geometry import Box, Capsule, Pose, Sphere, min_feature_size, quat_rotate
 from sfx.kernels import _seg_seg_dist2
 from sfx.models import RigidBody
 from sfx.world import CollisionWorld
@@ -275,7 +275,26 @@ def obstacle_rows(world: CollisionWorld) -> tuple[np.ndarray, np.ndarray]:
     return np.array(caps).reshape(-1, _CAPS), np.array(boxes).reshape(-1, _BOXES)
 
 
-class PrimitiveRigidCollision:
+class _KernelCollision:
+    """What the compiled adapters share: the obstacle rows of a world (its poses at
+    construction: a later :meth:`CollisionWorld.set_obstacle_pose` is not seen), the query
+    count and the :class:`sfx.problem.Collision` protocol's edge hook (states are sampled)."""
+
+    def __init__(self, world: CollisionWorld, object_feature: float) -> None:
+        self.world = world
+        self.caps, self.boxes = obstacle_rows(world)
+        self._min_feature = min(world.min_feature_size(), object_feature)
+        self.n_queries = 0
+
+    @property
+    def min_feature(self) -> float:
+        return self._min_feature
+
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
+        return None
+
+
+class PrimitiveRigidCollision(_KernelCollision):
     """:class:`sfx.problem.Collision` of a rigid capsule object among primitive obstacles.
 
     Built from the obstacles of a :class:`CollisionWorld` (their shapes and poses at
@@ -286,21 +305,11 @@ class PrimitiveRigidCollision:
         if not primitive_shapes_supported(model, world):
             raise TypeError("PrimitiveRigidCollision: the object must be capsules/spheres and "
                             "the obstacles capsules/spheres/boxes")
-        self.world = world
+        super().__init__(world, min_feature_size(list(model.shapes)))
         ident = Pose()
         self.obj = np.array([_capsule_row(s, ident) for s in model.shapes])
-        self.caps, self.boxes = obstacle_rows(world)
         ends = np.concatenate([self.obj[:, 0:3], self.obj[:, 3:6]])
         self.bound = float(np.max(np.linalg.norm(ends, axis=1) + np.tile(self.obj[:, 6], 2)))
-        self._min_feature = min(world.min_feature_size(), min_feature_size(list(model.shapes)))
-        self.n_queries = 0
-
-    @property
-    def min_feature(self) -> float:
-        return self._min_feature
-
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
-        return None
 
     def in_collision(self, x: np.ndarray) -> np.ndarray:
         if x.ndim == 1:
@@ -311,12 +320,7 @@ class PrimitiveRigidCollision:
         return rigid_hits(x, self.obj, self.caps, self.boxes, self.bound)
 
 
-def shapes_of(world: CollisionWorld) -> list[Shape]:
-    """Every obstacle shape of ``world`` (for tests and pictures)."""
-    return [s for o in world.obstacles.values() for s in o.shapes]
-
-
-class PrimitiveChainCollision:
+class PrimitiveChainCollision(_KernelCollision):
     """:class:`sfx.problem.Collision` of a capsule chain among primitive obstacles.
 
     ``model.kinematics(x)`` must return ``(positions, quaternions, vertices)`` with the
@@ -325,18 +329,9 @@ class PrimitiveChainCollision:
     """
 
     def __init__(self, world: CollisionWorld, model) -> None:
-        self.world, self.model = world, model
-        self.caps, self.boxes = obstacle_rows(world)
+        super().__init__(world, 2.0 * float(model.radius))
+        self.model = model
         self.radius = np.full(len(model.lengths), float(model.radius))
-        self._min_feature = min(world.min_feature_size(), 2.0 * float(model.radius))
-        self.n_queries = 0
-
-    @property
-    def min_feature(self) -> float:
-        return self._min_feature
-
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
-        return None
 
     def in_collision(self, x: np.ndarray) -> np.ndarray:
         verts = self.model.kinematics(np.atleast_2d(x))[2]
