@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sfx.collision import _Base
 from sfx.geometry import Box, Capsule, Pose, Sphere, min_feature_size, quat_rotate
 from sfx.kernels import _seg_seg_dist2
 from sfx.models import RigidBody
@@ -275,23 +276,16 @@ def obstacle_rows(world: CollisionWorld) -> tuple[np.ndarray, np.ndarray]:
     return np.array(caps).reshape(-1, _CAPS), np.array(boxes).reshape(-1, _BOXES)
 
 
-class _KernelCollision:
-    """What the compiled adapters share: the obstacle rows of a world (its poses at
-    construction: a later :meth:`CollisionWorld.set_obstacle_pose` is not seen), the query
-    count and the :class:`sfx.problem.Collision` protocol's edge hook (states are sampled)."""
+class _KernelCollision(_Base):
+    """:class:`sfx.collision`'s adapter base (world, min feature, sampled edges) on the
+    obstacle rows of a world (its poses at construction: a later
+    :meth:`CollisionWorld.set_obstacle_pose` is not seen), counting its own queries."""
+
+    n_queries = 0  # a plain count here: no pybullet checker behind it
 
     def __init__(self, world: CollisionWorld, object_feature: float) -> None:
-        self.world = world
+        super().__init__(world, object_feature)
         self.caps, self.boxes = obstacle_rows(world)
-        self._min_feature = min(world.min_feature_size(), object_feature)
-        self.n_queries = 0
-
-    @property
-    def min_feature(self) -> float:
-        return self._min_feature
-
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
-        return None
 
 
 class PrimitiveRigidCollision(_KernelCollision):

@@ -112,6 +112,10 @@ class EscapeProblem:
             raise InvalidConfig("resolution", self.resolution, "a positive number of metres")
         self.validate()
         self.e_start = float(self.model.energy(self.start))
+        idx = self.model.bounded_indices
+        self._box_list = (list(zip(idx.tolist(), self.low.tolist(), self.high.tolist(),
+                                   strict=True)) if len(idx) <= 8 else [])
+        """(index, low, high) of each bounded coordinate, for :meth:`in_bounds_one`."""
 
     # ------------------------------------------------------------------ checks of the input
     def validate(self) -> None:
@@ -177,15 +181,9 @@ class EscapeProblem:
     def in_bounds_one(self, x: np.ndarray) -> bool:
         """:meth:`in_bounds` of one configuration (a Python loop beats numpy's overheads
         for a few bounded coordinates)."""
-        box = self.__dict__.get("_box_list")
-        if box is None:
-            idx = self.model.bounded_indices
-            box = self._box_list = (list(zip(idx.tolist(), self.low.tolist(),
-                                             self.high.tolist(), strict=True))
-                                    if len(idx) <= 8 else ())
-        if box:
+        if self._box_list:
             xs = x.tolist()
-            for i, lo, hi in box:
+            for i, lo, hi in self._box_list:
                 if not lo <= xs[i] <= hi:
                     return False
             return True

@@ -80,7 +80,7 @@ def _throughput_scenes(s: Suite):
 
 
 def _baseline_problem(scene, how: str):
-    from sfx.bench.throughput import with_backend
+    from sfx.bench.throughput import with_backend, with_collision
 
     if how == "pybullet":
         return with_backend(scene.problem, scene.world, "pybullet"), None
@@ -90,23 +90,15 @@ def _baseline_problem(scene, how: str):
         world = mesh_world(scene.world)
         return with_backend(scene.problem, world, "pybullet"), world
     if how == "fishcoll":
-        from copy import copy
-
         from sfx.scenarios.fish import FishCollision
 
-        p = copy(scene.problem)
-        p.collision = FishCollision(scene.world, scene.problem.model)
-        return p, None
+        return with_collision(scene.problem, FishCollision(scene.world, scene.problem.model)), None
     if how == "capsules":
-        from copy import copy
-
         from sfx.analytic import CapsuleWorld
 
         col = scene.problem.collision
-        p = copy(scene.problem)
-        p.collision = CapsuleWorld(list(zip(col.p0, col.p1, col.r, strict=True)),
-                                   scene.problem.model)
-        return p, None
+        return with_collision(scene.problem, CapsuleWorld(
+            list(zip(col.p0, col.p1, col.r, strict=True)), scene.problem.model)), None
     raise ValueError(how)
 
 

@@ -93,11 +93,15 @@ def measure(problem: EscapeProblem, xs: np.ndarray, ys: np.ndarray,
             "states_per_edge": edge_states / m}
 
 
-def with_backend(problem: EscapeProblem, world, backend: str) -> EscapeProblem:
-    """A copy of ``problem`` whose collision test is :func:`collision_for`'s ``backend``."""
+def with_collision(problem: EscapeProblem, collision) -> EscapeProblem:
+    """A copy of ``problem`` with another collision test (same bounds, start and goal)."""
     from copy import copy
 
     p = copy(problem)
-    p.collision = collision_for(problem.model, world, backend=backend)
-    p.__dict__.pop("_box_list", None)
+    p.collision = collision
     return p
+
+
+def with_backend(problem: EscapeProblem, world, backend: str) -> EscapeProblem:
+    """A copy of ``problem`` whose collision test is :func:`collision_for`'s ``backend``."""
+    return with_collision(problem, collision_for(problem.model, world, backend=backend))
