@@ -43,3 +43,22 @@ def test_a_broken_facts_file_names_the_row(tmp_path):
     p.write_text("\n".join(bad) + "\n")
     with pytest.raises(InvalidData, match="value"):
         facts.load(str(p))
+
+
+def test_shell_polygon_and_mesh_volume_agree_by_pappus():
+    from sfx.bowls import geometry
+
+    for bowl in facts.load().bowls.values():
+        poly = geometry.shell_polygon(bowl)
+        r, z = poly[:, 0], poly[:, 1]
+        cross = r * np.roll(z, -1) - np.roll(r, -1) * z
+        area = 0.5 * cross.sum()
+        assert area > 0  # counter-clockwise
+        centroid_r = ((r + np.roll(r, -1)) * cross).sum() / (6 * area)
+        verts, faces = geometry.revolve(poly, 192)
+        tri = verts[faces]
+        volume = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6
+        # outward faces; chords of 192 azimuths lose (1 - sin(x)/x) ~ 4.5e-5 of the volume
+        assert volume == pytest.approx(2 * math.pi * centroid_r * area, rel=2e-4)
+        top = max(b.pose.pos[2] + b.half_extents[2] for b in geometry.handle_boxes(bowl))
+        assert top == pytest.approx({"S": 0.209, "M": 0.210, "L": 0.212}[bowl.name], abs=1.5e-3)
