@@ -4,6 +4,12 @@ Each dataclass is registered in Hydra's ConfigStore as the schema of its YAML, s
 misspelled key fails at load with the key's name, and an unknown scenario, estimator or
 planner fails with Hydra's list of available options. Library code receives these
 objects (``OmegaConf.to_object``), never a ``DictConfig``.
+
+Each schema is declared once, beside the code that reads it: scenarios in
+``sfx/scenarios/<name>.py``, estimators in ``sfx/estimators/<name>.py``, planner settings
+in :mod:`sfx.planning.registry`; the YAML files name a schema and hold no values of
+their own (the schema's defaults are the config's). Importing this module imports
+neither OMPL nor pybullet nor numba.
 """
 
 from __future__ import annotations
@@ -14,11 +20,17 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from sfx.planning import PlannerSettings
+from sfx.estimators.binary import BinaryEstimator
+from sfx.estimators.conservative import ConservativeEstimator
+from sfx.estimators.grid import GridEstimator
+from sfx.estimators.optimal import OptimalEstimator
+from sfx.planning.registry import PlannerSettings
 from sfx.scenarios import SCHEMAS as SCENARIOS
 from sfx.scenarios.ellipses import EllipsesScenario
 
-__all__ = ["SCENARIOS", "Config", "EllipsesScenario", "compose", "conf_dir"]
+__all__ = ["ESTIMATOR_CONFIGS", "SCENARIOS", "BinaryEstimator", "Config",
+           "ConservativeEstimator", "EllipsesScenario", "GridEstimator", "OptimalEstimator",
+           "compose", "conf_dir"]
 
 # ----------------------------------------------------------------------------- scenarios
 
@@ -28,55 +40,7 @@ __all__ = ["SCENARIOS", "Config", "EllipsesScenario", "compose", "conf_dir"]
 # ----------------------------------------------------------------------------- estimators
 
 
-@dataclass
-class OptimalEstimator:
-    """Energy-biased optimal search (Eq. 6); ``gamma`` > 0 gives the hybrid cost."""
-
-    name: str = "optimal"
-    gamma: float = 0.0
-    refine: float = 0.0
-    """Fraction of the budget spent lowering the found path's bottleneck (0: off)."""
-    seed_path: bool = False
-    """Start from the best certified lift / stretch-and-lift seed path (sfx.seeds)."""
-
-
-@dataclass
-class ConservativeEstimator:
-    """Algo. 1; ``iteration_time_s`` is each RRT search's budget (s).
-
-    ``planner`` is the feasibility planner of each search (``rrt`` as in the paper, or
-    ``rrtconnect``); the top-level ``planner`` group configures the optimal estimator.
-    ``iterations_per_search`` (null: off) bounds each search by planner iterations instead
-    of ``iteration_time_s``: with ``budget.iterations`` and a seed the run is deterministic.
-    """
-
-    name: str = "conservative"
-    planner: str = "rrt"
-    iteration_time_s: float = 1.0
-    iterations_per_search: int | None = None
-
-
-@dataclass
-class BinaryEstimator:
-    """Algo. 2; ``e_eps`` and ``e_max`` in J (null: automatic).
-
-    ``iterations_per_search`` as in :class:`ConservativeEstimator`.
-    """
-
-    name: str = "binary"
-    planner: str = "rrt"
-    iteration_time_s: float = 1.0
-    iterations_per_search: int | None = None
-    e_eps: float | None = None
-    e_max: float | None = None
-
-
-@dataclass
-class GridEstimator:
-    """Exact bottleneck search on ``cells``^d cells (point masses, d <= 3)."""
-
-    name: str = "grid"
-    cells: int = 800
+# The estimator schemas live beside their estimators (sfx/estimators/<name>.py).
 
 
 # ----------------------------------------------------------------------------- the rest

@@ -42,10 +42,15 @@ class UnknownName(SfxError, KeyError):
     """A name (scenario, estimator, planner, ...) is not in its registry."""
 
     def __init__(self, kind: str, name: object, valid: Iterable[str]) -> None:
-        self.kind, self.name, self.valid_names = kind, name, sorted(valid)
+        self.category, self.name, self.valid_names = kind, name, sorted(valid)
         super().__init__(
             f"unknown {kind} {name!r}; valid {kind}s are: {', '.join(self.valid_names)}"
         )
+
+    @property
+    def kind(self) -> str:
+        """What was looked up (``"scenario"``, ``"planner"``, ...)."""
+        return self.category
 
     def __str__(self) -> str:  # KeyError quotes its argument otherwise
         return str(self.args[0])

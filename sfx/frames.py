@@ -22,12 +22,14 @@ import logging
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from sfx.errors import InvalidConfig, InvalidData
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 log = logging.getLogger(__name__)
 
@@ -98,6 +100,8 @@ class FrameSet:
 
     # ------------------------------------------------------------------ table
     def to_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
         rows: list[tuple] = []
         for f in self.frames:
             names = self.coords if self.coords and len(self.coords) == len(f.object) else [
@@ -127,6 +131,8 @@ class FrameSet:
 
     @classmethod
     def load(cls, directory: str | Path, scenario: str) -> FrameSet:
+        import pandas as pd
+
         d = Path(directory)
         path = d / f"{scenario}.csv"
         try:

@@ -22,10 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sfx.objects.quaternion import quat_from_z_to, quat_multiply, quat_rotate
+
 __all__ = [
     "Box",
     "Capsule",
     "Cylinder",
+    "Frustum",
     "Mesh",
     "Pose",
     "Shape",
@@ -37,6 +40,7 @@ __all__ = [
     "quat_from_z_to",
     "quat_multiply",
     "quat_rotate",
+    "segment_distance",
     "torus_capsules",
 ]
 
@@ -61,41 +65,7 @@ def _positive(owner: str, name: str, value: object) -> float:
     return x
 
 
-# --------------------------------------------------------------------------- quaternions
-
-
-def quat_multiply(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
-    """Hamilton product ``a * b`` of two xyzw quaternions (apply ``b`` first, then ``a``)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
-
-
-def quat_rotate(q: Sequence[float], v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v`` (..., 3) by the unit xyzw quaternion ``q``."""
-    qv = np.asarray(q[:3], dtype=float)
-    w = float(q[3])
-    v = np.asarray(v, dtype=float)
-    t = 2.0 * np.cross(qv, v)
-    return v + w * t + np.cross(qv, t)
-
-
-def quat_from_z_to(direction: Sequence[float]) -> tuple[float, float, float, float]:
-    """Shortest-arc xyzw quaternion rotating the unit ``z`` axis onto ``direction``."""
-    d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d)
-    dot = float(d[2])
-    if dot < -1.0 + 1e-12:
-        return (1.0, 0.0, 0.0, 0.0)  # 180 degrees about x
-    axis = np.cross((0.0, 0.0, 1.0), d)
-    q = np.array([axis[0], axis[1], axis[2], 1.0 + dot])
-    q /= np.linalg.norm(q)
-    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+# quaternions: one module, sfx.objects.quaternion (re-exported here)
 
 
 # --------------------------------------------------------------------------- shapes
@@ -248,7 +218,47 @@ class Mesh:
         object.__setattr__(self, "concave", bool(self.concave))
 
 
-Shape = Sphere | Capsule | Cylinder | Box | Mesh
+@dataclass(frozen=True)
+class Frustum:
+    """A solid conical frustum about the local ``z`` axis: radius ``bottom`` (m) at z = 0,
+    ``top`` at z = ``height``. Exact backends test it analytically
+    (:mod:`sfx.collision.frustum`); pybullet gets :meth:`hull`, a convex hull of
+    ``sides`` facets that circumscribes it.
+    """
+
+    bottom: float
+    top: float
+    height: float
+    pose: Pose = field(default_factory=Pose, kw_only=True)
+    sides: int = field(default=64, kw_only=True)
+
+    def __post_init__(self) -> None:
+        for name in ("bottom", "top", "height"):
+            object.__setattr__(self, name, _positive("Frustum", name, getattr(self, name)))
+        if int(self.sides) != self.sides or self.sides < 3:
+            raise ValueError(f"Frustum.sides = {self.sides!r}: must be an integer >= 3")
+
+    def radius_at(self, z: float) -> float:
+        """Radius (m) at height z (local frame)."""
+        return self.bottom + (self.top - self.bottom) * z / self.height
+
+    def hull(self) -> Mesh:
+        """The circumscribing convex hull with ``sides`` facets (outward faces)."""
+        n = int(self.sides)
+        phi = 2.0 * math.pi * (np.arange(n) + 0.5) / n
+        out = 1.0 / math.cos(math.pi / n)
+        rings = [np.stack([r * out * np.cos(phi), r * out * np.sin(phi), np.full(n, z)], 1)
+                 for r, z in ((self.bottom, 0.0), (self.top, self.height))]
+        v = np.concatenate(rings)
+        faces = [[0, i + 1, i] for i in range(1, n - 1)]  # outward normals: -z at the base
+        faces += [[n, n + i, n + i + 1] for i in range(1, n - 1)]
+        for i in range(n):
+            j = (i + 1) % n
+            faces += [[i, j, n + j], [i, n + j, n + i]]
+        return Mesh(v, np.asarray(faces, dtype=np.int64), pose=self.pose)
+
+
+Shape = Sphere | Capsule | Cylinder | Box | Mesh | Frustum
 """Any shape accepted by :class:`sfx.world.CollisionWorld`."""
 
 
@@ -328,7 +338,7 @@ def _check_shapes(shapes: Sequence[Shape], who: str) -> None:
     if len(shapes) == 0:
         raise ValueError(f"{who}: shapes is empty: need at least one shape")
     for s in shapes:
-        if not isinstance(s, Sphere | Capsule | Cylinder | Box | Mesh):
+        if not isinstance(s, Sphere | Capsule | Cylinder | Box | Mesh | Frustum):
             raise ValueError(
                 f"{who}: {s!r} is not a shape: valid are Sphere, Capsule, Cylinder, Box, Mesh"
             )
@@ -354,6 +364,8 @@ def _extent(shape: Shape, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
         return c - half, c + half
     if isinstance(shape, Box):
         pts = p.apply(_box_corners(shape.half_extents))
+    elif isinstance(shape, Frustum):
+        pts = p.apply(shape.hull().vertices)
     else:
         pts = p.apply(shape.vertices)
     return pts.min(0), pts.max(0)
@@ -384,6 +396,8 @@ def _farthest(shape: Shape) -> float:
         return best
     if isinstance(shape, Box):
         return float(np.linalg.norm(p.apply(_box_corners(shape.half_extents)), axis=1).max())
+    if isinstance(shape, Frustum):
+        return float(np.linalg.norm(p.apply(shape.hull().vertices), axis=1).max())
     return float(np.linalg.norm(p.apply(shape.vertices), axis=1).max())
 
 
@@ -400,6 +414,8 @@ def _thickness(shape: Shape) -> float:
         return min(2.0 * shape.radius, shape.length)
     if isinstance(shape, Box):
         return 2.0 * min(shape.half_extents)
+    if isinstance(shape, Frustum):
+        return min(2.0 * min(shape.bottom, shape.top), shape.height)
     v = shape.vertices
     return float((v.max(0) - v.min(0)).min())
 
@@ -413,3 +429,37 @@ def min_feature_size(shapes: Sequence[Shape]) -> float:
     """
     _check_shapes(shapes, "min_feature_size")
     return min(_thickness(s) for s in shapes)
+
+
+_EPS = 1e-15
+
+
+def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray
+                     ) -> np.ndarray:
+    """Distance between segments p1-q1 and p2-q2 (broadcasting over leading axes)."""
+    p1, q1, p2, q2 = np.broadcast_arrays(p1, q1, p2, q2)
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a = np.einsum("...i,...i->...", d1, d1)
+    e = np.einsum("...i,...i->...", d2, d2)
+    f = np.einsum("...i,...i->...", d2, r)
+    c = np.einsum("...i,...i->...", d1, r)
+    b = np.einsum("...i,...i->...", d1, d2)
+    pa, pe = a <= _EPS, e <= _EPS
+    a_s, e_s = np.where(pa, 1.0, a), np.where(pe, 1.0, e)
+    denom = a * e - b * b
+    # general case (both proper segments)
+    s = np.where(denom > _EPS * a * e, np.clip((b * f - c * e) / np.where(denom > 0, denom, 1.0),
+                                              0.0, 1.0), 0.0)
+    t = (b * s + f) / e_s
+    s = np.where(t < 0.0, np.clip(-c / a_s, 0.0, 1.0), s)
+    s = np.where(t > 1.0, np.clip((b - c) / a_s, 0.0, 1.0), s)
+    t = np.clip(t, 0.0, 1.0)
+    # segment 2 a point
+    s = np.where(pe & ~pa, np.clip(-c / a_s, 0.0, 1.0), s)
+    t = np.where(pe, 0.0, t)
+    # segment 1 a point
+    t = np.where(pa & ~pe, np.clip(f / e_s, 0.0, 1.0), t)
+    s = np.where(pa, 0.0, s)
+    diff = (p1 + s[..., None] * d1) - (p2 + t[..., None] * d2)
+    out: np.ndarray = np.sqrt(np.einsum("...i,...i->...", diff, diff))
+    return out

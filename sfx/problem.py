@@ -11,28 +11,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
 
+from sfx.collision.base import Collision
 from sfx.errors import InvalidConfig, InvalidGoalRegion, StartInCollision, StartOutOfBounds
-from sfx.models import ObjectModel
+from sfx.objects.base import ObjectModel
 
-
-class Collision(Protocol):
-    """What a problem needs from a collision world for one object model."""
-
-    n_queries: int
-
-    def in_collision(self, x: np.ndarray) -> np.ndarray:
-        """Collision flags for configurations ``x`` of shape (N, dim)."""
-
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool | None:
-        """Exact continuous test of the straight edge a-b, or ``None`` if not available."""
-
-    @property
-    def min_feature(self) -> float:
-        """Smallest obstacle (or object) thickness, metres: bounds the safe check step."""
+__all__ = ["Certificate", "Collision", "EscapeProblem", "GoalRegion", "default_resolution"]
 
 
 @dataclass(frozen=True)
@@ -129,17 +115,18 @@ class EscapeProblem:
             v = self.start[i]
             if not lo <= v <= hi:
                 raise StartOutOfBounds(int(i), names[i], float(v), float(lo), float(hi))
-        if m.kind in ("rigid", "chain"):
-            n = np.linalg.norm(self.start[3:7])
+        q = m.space.quaternion
+        if q is not None:
+            n = np.linalg.norm(self.start[q])
             if abs(n - 1.0) > 1e-6:
-                raise InvalidConfig("start quaternion", self.start[3:7].tolist(), "unit norm")
+                raise InvalidConfig("start quaternion", self.start[q].tolist(), "unit norm")
         if self.collision.in_collision(self.start[None])[0]:
             raise StartInCollision(self.start.tolist(), self.name)
         glo, ghi = np.asarray(self.goal.low), np.asarray(self.goal.high)
         anchor_dim = m.anchors(self.start).shape[-1]
         if glo.shape != (anchor_dim,):
             raise InvalidGoalRegion("low", self.goal.low, f"a vector of {anchor_dim} numbers")
-        pos_lo, pos_hi = self._anchor_bounds()
+        pos_lo, pos_hi = m.anchor_box(self.low, self.high)
         if np.any(glo < pos_lo - 1e-12) or np.any(ghi > pos_hi + 1e-12):
             raise InvalidGoalRegion(
                 "box", (self.goal.low, self.goal.high),
@@ -155,20 +142,13 @@ class EscapeProblem:
             )
         if self.require_goal_below is not None:
             up = anchor_dim - 1
-            top = ghi[up] + getattr(m, "reach", getattr(m, "radius", 0.0))
+            top = ghi[up] + m.reach
             if top >= self.require_goal_below:
                 raise InvalidGoalRegion(
                     "high", self.goal.high,
                     f"the goal must lie below every obstacle: object top {top:.4g} m must be "
                     f"< obstacles' lowest point {self.require_goal_below:.4g} m",
                 )
-
-    def _anchor_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        m = self.model
-        if m.kind == "band":
-            return self.low.reshape(-1, 3).min(0), self.high.reshape(-1, 3).max(0)
-        k = m.anchors(self.start).shape[-1]
-        return self.low[:k], self.high[:k]
 
     # ------------------------------------------------------------------ queries
     def energy(self, x: np.ndarray) -> np.ndarray:

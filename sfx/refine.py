@@ -7,9 +7,10 @@ so a path can be improved locally and the improvement kept only if it stays vali
 
 1. densify the path (waypoints at most ``spacing`` apart, object displacement);
 2. repeatedly take the bottleneck (the waypoint or edge of highest energy) and propose
-   a new position for that waypoint: a step down the energy gradient (Euclidean models:
-   bands, point masses) or a random perturbation of adaptive size (every model: rigid
-   and chain bases perturb position and orientation, joints their angles);
+   a new position for that waypoint: a step down the energy gradient (models in R^n:
+   bands, point masses) or a random perturbation of adaptive size (every model, through
+   its :meth:`~sfx.objects.ObjectModel.perturb`: SE(3) bases perturb position and
+   orientation, joints their angles);
 3. accept the move only if the new state is valid and both new edges are collision-free
    at the certificate's resolution with their maximum energy below the old bottleneck
    (refined paths hug obstacles: checks at the planner's coarser resolution would let
@@ -28,7 +29,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sfx.models import axis_angle_quat, quat_mul
 from sfx.problem import EscapeProblem
 
 WINDOWS = (0, 1, 3, 8, 20)
@@ -58,24 +58,11 @@ def densify(problem: EscapeProblem, path: np.ndarray, spacing: float) -> np.ndar
     return np.asarray(out)
 
 
-def _perturb(problem: EscapeProblem, x: np.ndarray, sigma: float,
-             rng: np.random.Generator) -> np.ndarray:
-    m = problem.model
-    y = x.copy()
-    if m.kind in ("point", "band"):
-        return y + sigma * rng.normal(size=y.shape) / math.sqrt(3.0)
-    # SE(3) base (rigid bodies and chains): position in m, rotation by ~sigma / radius
-    y[:3] += sigma * rng.normal(size=3) / math.sqrt(3.0)
-    reach = max(float(getattr(m, "reach", 0.0) or getattr(m, "radius", 0.0)), 1e-3)
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
-    q = quat_mul(y[3:7][None], axis_angle_quat(axis, np.array([rng.normal() * sigma / reach])))
-    y[3:7] = q[0] / np.linalg.norm(q[0])
-    if m.kind == "chain":
-        lim = np.asarray(m.limits, float)
-        lo, hi = (-lim, lim) if lim.ndim == 1 else lim.T  # symmetric limits: one per joint
-        y[7:] = np.clip(y[7:] + rng.normal(size=len(y) - 7) * sigma / reach, lo, hi)
-    return y
+def perturb(problem: EscapeProblem, x: np.ndarray, sigma: float,
+            rng: np.random.Generator) -> np.ndarray:
+    """A random move of about ``sigma`` (m) of the object's points from ``x``
+    (:meth:`sfx.objects.ObjectModel.perturb`)."""
+    return problem.model.perturb(x, sigma, rng)
 
 
 def _gradient_step(problem: EscapeProblem, x: np.ndarray, sigma: float) -> np.ndarray | None:
@@ -85,10 +72,7 @@ def _gradient_step(problem: EscapeProblem, x: np.ndarray, sigma: float) -> np.nd
     eye = np.eye(len(x)) * h
     e = m.energy(np.concatenate([x + eye, x - eye]))
     g = (e[: len(x)] - e[len(x):]) / (2 * h)
-    if m.kind == "band":
-        per_point = np.linalg.norm(g.reshape(-1, 3), axis=1).max()
-    else:
-        per_point = np.linalg.norm(g)
+    per_point = m.displacement(np.zeros_like(g), g)  # the largest point move of a step g
     if not per_point > 0:
         return None
     return x - sigma * g / per_point
@@ -112,7 +96,7 @@ def refine_bottleneck(
     energy = problem.model.energy
     e = [float(energy(x)) for x in p]
     em = [problem.edge(p[i], p[i + 1], dense=True)[1] for i in range(len(p) - 1)]
-    euclid = problem.model.kind in ("point", "band")
+    euclid = not problem.model.space.se3  # gradient steps and windows in R^n
     sigma = 2.0 * res
     proposals = accepted = 0
     trace: list[tuple[float, float]] = []
@@ -144,7 +128,7 @@ def refine_bottleneck(
         x = p[i]
         y = _gradient_step(problem, x, sigma) if euclid and rng.random() < 0.5 else None
         if y is None:
-            y = _perturb(problem, x, sigma, rng)
+            y = perturb(problem, x, sigma, rng)
         # Euclidean models move a window of neighbours with the bottleneck (tapered)
         w = int(rng.choice(WINDOWS)) if euclid else 0
         lo, hi = max(1, i - w), min(len(p) - 2, i + w)

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sfx.collision import chain_link_shapes
-from sfx.geometry import Pose, Shape, Sphere, capsule_chain
-from sfx.models import Band, Chain, PointMass, RigidBody
+from sfx.collision.bodies import make_body, pb
+from sfx.collision.world import CollisionWorld
+from sfx.geometry import Pose, Shape, Sphere
+from sfx.objects.base import ObjectModel
 from sfx.scenarios.base import Camera, Scene
-from sfx.world import CollisionWorld, _chunks
 
 OBJECT_RGBA = (0.15, 0.35, 0.85, 1.0)
 BOTTLENECK_RGBA = (0.85, 0.15, 0.1, 1.0)
@@ -31,59 +31,19 @@ END_RGBA = (0.3, 0.7, 0.3, 1.0)
 TRAIL_RGBA = (0.95, 0.55, 0.1, 1.0)
 
 
-def object_shapes(model, x: np.ndarray, band_radius: float = 0.006) -> list[list[Shape]]:
-    """The object's shapes at configuration ``x``, grouped by rigid part, in world frame."""
-    x = np.asarray(x, dtype=float)
-    if isinstance(model, RigidBody):
-        pose = Pose.from_array(x[:7])
-        return [[_posed(s, pose) for s in model.shapes]]
-    if isinstance(model, Chain):
-        pos, quat = model.link_frames(x)
-        out = []
-        for j, shapes in enumerate(chain_link_shapes(model)):
-            pose = Pose(tuple(pos[0, j]), tuple(quat[0, j]))
-            out.append([_posed(s, pose) for s in shapes])
-        return out
-    if isinstance(model, Band):
-        pts = model.points(x)
-        if model.closed:
-            pts = np.concatenate([pts, pts[:1]])
-        keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
-        pts = pts[keep]
-        if len(pts) < 2:
-            return [[Sphere(band_radius, pose=Pose(tuple(pts[0])))]]
-        return [capsule_chain(pts, band_radius)]
-    if isinstance(model, PointMass) and model.dim == 3:
-        return [[Sphere(band_radius * 2, pose=Pose(tuple(x)))]]
-    raise TypeError(f"cannot draw a {type(model).__name__} in 3D")
+def object_shapes(model: ObjectModel, x: np.ndarray) -> list[list[Shape]]:
+    """The object's shapes at configuration ``x``, grouped by rigid part, in world frame
+    (:meth:`sfx.objects.ObjectModel.shapes_at`)."""
+    return model.shapes_at(np.asarray(x, dtype=float))
 
 
-def _posed(shape: Shape, pose: Pose) -> Shape:
-    from dataclasses import replace
-
-    return replace(shape, pose=pose.compose(shape.pose))
-
-
-def reference_point(model, x: np.ndarray) -> np.ndarray:
+def reference_point(model: ObjectModel, x: np.ndarray) -> np.ndarray:
     """The point a path's trail goes through (N, 3)."""
-    x = np.atleast_2d(np.asarray(x, dtype=float))
-    if isinstance(model, Band):
-        return model.points(x)[:, : model.n_points if model.closed else None].mean(axis=1)
-    return x[:, :3]
+    return model.reference_point(x)
 
 
 def _add_visual(world: CollisionWorld, shapes: Sequence[Shape], rgba) -> list[int]:
-    import pybullet as pb
-
-    kw = world._kw()
-    ids = []
-    for chunk in _chunks(list(shapes)):
-        vis = world._visual_shape(chunk, rgba)
-        body = pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1,
-                                  baseVisualShapeIndex=vis, **kw)
-        pb.changeVisualShape(body, -1, rgbaColor=list(rgba), **kw)
-        ids.append(body)
-    return ids
+    return [make_body(world.client_id, list(shapes), collide=False, color=rgba)]
 
 
 def render(
@@ -97,8 +57,6 @@ def render(
 ) -> np.ndarray:
     """An RGB picture (H, W, 3) of ``scene`` with the object at ``x`` (default: the start)
     and, if given, an escape ``path`` (n, dim)."""
-    import pybullet as pb
-
     world = scene.world
     if not isinstance(world, CollisionWorld):
         raise ValueError(
@@ -108,12 +66,12 @@ def render(
     model = scene.problem.model
     x = scene.problem.start if x is None else np.asarray(x, float)
     bodies: list[int] = []
-    kw = world._kw()
+    kw = {"physicsClientId": world.client_id}
     # the checkers' query bodies sit at their last queried pose: park them out of view
     # (every query sets their pose first)
     for i in range(pb.getNumBodies(**kw)):
         b = pb.getBodyUniqueId(i, **kw)
-        if b not in world.obstacles:
+        if b not in world.obstacles and b not in world.visuals:
             pb.resetBasePositionAndOrientation(b, (1e6, 1e6, 1e6 + 10.0 * i), (0, 0, 0, 1), **kw)
     try:
         for part in object_shapes(model, x):
@@ -137,7 +95,7 @@ def render(
             pb.removeBody(b, **kw)
 
 
-def _resample(model, path: np.ndarray, n: int) -> np.ndarray:
+def _resample(model: ObjectModel, path: np.ndarray, n: int) -> np.ndarray:
     """About ``n`` states spread along ``path`` by arc length of the reference point."""
     seg = np.linalg.norm(np.diff(reference_point(model, path), axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])

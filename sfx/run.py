@@ -19,6 +19,7 @@ import math
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import hydra
 from omegaconf import DictConfig, OmegaConf
@@ -27,8 +28,11 @@ from sfx.config import Config
 from sfx.errors import InvalidConfig, SfxError
 from sfx.estimators import Budget, estimate
 from sfx.result import EscapeResult
-from sfx.scenarios import frame_indices, frames_of, load_scene
+from sfx.scenarios import frames_of, load_scene
 from sfx.store import ResultStore, config_dict, config_key, write_atomic
+
+if TYPE_CHECKING:
+    from sfx.frames import FrameSet
 
 log = logging.getLogger(__name__)
 
@@ -43,40 +47,45 @@ OmegaConf.register_new_resolver("sfx.timeout_min", timeout_min, replace=True)
 
 
 def estimator_kwargs(cfg: Config) -> dict:
-    """Keyword arguments of the configured estimator."""
-    est = config_dict(cfg.estimator)
-    name = est.pop("name")
-    kw: dict = {"budget": Budget(**config_dict(cfg.budget)), "seed": cfg.seed, "frame": cfg.frame}
-    if name == "optimal":
+    """Keyword arguments of the configured estimator: its config dataclass, the budget, the
+    seed and the frame (and the planner group for the optimal estimator)."""
+    kw: dict = {"config": cfg.estimator, "budget": Budget(**config_dict(cfg.budget)),
+                "seed": cfg.seed, "frame": cfg.frame}
+    if cfg.estimator.name == "optimal":
         cfg.planner.validate()
         kw["planner"] = cfg.planner.name
         kw["settings"] = cfg.planner
-    kw.update(est)
     return kw
 
 
-def resolve_frame(cfg: Config) -> Config:
+def resolve_frame(cfg: Config, frames: FrameSet | None = None) -> Config:
     """``cfg`` with its frame as an index (a label such as ``B`` is looked up), so that
-    ``frame=B`` and ``frame=13`` are the same run in the store."""
+    ``frame=B`` and ``frame=13`` are the same run in the store. ``frames``: the scenario's
+    frame table if already read."""
     if cfg.frame == "all":
         raise InvalidConfig("frame", "all", "one frame here: use run_frames() or the CLI")
-    fs = frames_of(cfg.scenario, cfg.frames_dir)
+    fs = frames if frames is not None else frames_of(cfg.scenario, cfg.frames_dir)
     return replace(cfg, frame=fs.index_of(cfg.frame))
 
 
 def run_frames(cfg: Config, output_dir: str | Path | None = None) -> list[EscapeResult]:
-    """Run every frame selected by ``cfg.frame`` (an index, a label or ``all``)."""
-    indices = frame_indices(cfg.scenario, cfg.frame, cfg.frames_dir)
+    """Run every frame selected by ``cfg.frame`` (an index, a label or ``all``); the frame
+    table is read once."""
+    fs = frames_of(cfg.scenario, cfg.frames_dir)
+    indices = list(range(len(fs))) if cfg.frame == "all" else [fs.index_of(cfg.frame)]
     out = []
     for i in indices:
         sub = None if output_dir is None or len(indices) == 1 else Path(output_dir) / f"frame{i}"
-        out.append(run(replace(cfg, frame=i), sub if sub is not None else output_dir))
+        out.append(run(replace(cfg, frame=i), sub if sub is not None else output_dir, fs))
     return out
 
 
-def run(cfg: Config, output_dir: str | Path | None = None) -> EscapeResult:
-    """Run (or fetch from the store) the escape-energy estimate of one config."""
-    cfg = resolve_frame(cfg)
+def run(cfg: Config, output_dir: str | Path | None = None,
+        frames: FrameSet | None = None) -> EscapeResult:
+    """Run (or fetch from the store) the escape-energy estimate of one config; ``frames``:
+    the scenario's frame table if already read (it is read once otherwise)."""
+    frames = frames if frames is not None else frames_of(cfg.scenario, cfg.frames_dir)
+    cfg = resolve_frame(cfg, frames)
     key = config_key(cfg)
     store = ResultStore(cfg.store) if cfg.store else None
     if store is not None:
@@ -88,7 +97,7 @@ def run(cfg: Config, output_dir: str | Path | None = None) -> EscapeResult:
             _write_outputs(hit, output_dir)
             return hit
     kwargs = estimator_kwargs(cfg)  # validates budget and planner before any work
-    scene = load_scene(cfg.scenario, cfg.frame, cfg.frames_dir)
+    scene = load_scene(cfg.scenario, cfg.frame, cfg.frames_dir, frames=frames)
     try:
         result = estimate(cfg.estimator.name, scene.problem, **kwargs)
     finally:

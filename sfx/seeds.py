@@ -8,19 +8,20 @@ dropped. They are a starting bound only: the planner (with sublevel pruning) and
 refinement (:mod:`sfx.refine`) then lower it.
 
 * every model: the straight edge from x_init to goal states;
-* rigid bodies, chains and point masses: lift straight up to the top of the bounds, move
-  across above the goal, and come down into it;
-* closed bands: scale the band about its centroid by 1.25-3x, carry it to the goal box,
-  and shrink it into a goal state.
+* the model's own motions (:meth:`sfx.objects.ObjectModel.seed_paths`): rigid bodies,
+  chains and point masses lift straight up to the top of the bounds, move across above
+  the goal and come down into it; closed bands scale about their centroid by 1.25-3x,
+  are carried to the goal box and shrink into a goal state.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from sfx.objects.band import SCALES
 from sfx.problem import EscapeProblem
 
-SCALES = (1.25, 1.5, 2.0, 3.0)
+__all__ = ["SCALES", "best_seed", "candidates"]
 
 
 def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> list[np.ndarray]:
@@ -36,26 +37,12 @@ def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> li
 
 
 def candidates(problem: EscapeProblem, rng: np.random.Generator, n_goals: int = 4):
-    """Candidate seed paths (arrays of waypoints), not yet checked."""
+    """Candidate seed paths (arrays of waypoints), not yet checked: to each goal state the
+    straight edge, then the model's own escape motions (:meth:`ObjectModel.seed_paths`)."""
     m, x0 = problem.model, problem.start
     for g in _goal_states(problem, rng, n_goals):
         yield np.stack([x0, g])
-        if m.kind in ("rigid", "chain", "point"):
-            up = 2 if m.kind != "point" else m.dim - 1
-            top = problem.high[list(problem.model.bounded_indices).index(up)]
-            for frac in (0.5, 0.8, 0.98):
-                z = x0[up] + frac * (top - x0[up])
-                a, b = x0.copy(), g.copy()
-                a[up] = b[up] = max(z, x0[up], g[up])
-                yield np.stack([x0, a, b, g])
-        elif m.kind == "band" and m.closed:
-            p0 = m.points(x0)
-            c0 = p0.mean(axis=0)
-            cg = m.points(g).mean(axis=0)
-            for s in SCALES:
-                big = c0 + s * (p0 - c0)
-                lifted = big + np.array([0.0, 0.0, cg[2] - c0[2]])
-                yield np.stack([x0, big.reshape(-1), lifted.reshape(-1), g])
+        yield from m.seed_paths(x0, g, problem.low, problem.high)
 
 
 def best_seed(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> np.ndarray | None:

@@ -17,11 +17,12 @@ import socket
 import tempfile
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from sfx.result import EscapeResult
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +32,7 @@ STORE_VERSION = 2
 _NOT_HASHED = {"store", "force", "profile"}
 _HASHED_IF_SET = {("estimator", "iterations_per_search"), ("planner", "strict_queue_ordering"),
                   ("planner", "delay_rewiring"), ("planner", "pruning"),
-                  ("planner", "just_in_time_sampling")}
+                  ("planner", "just_in_time_sampling"), ("scenario", "collision")}
 """Settings added after results were stored: left out of the hash while null (their null
 is the behaviour before they existed), so adding them kept every stored key valid."""
 _KEY = re.compile(r"[0-9a-f]{20}")
@@ -158,6 +159,8 @@ class ResultStore:
 
     def load(self) -> pd.DataFrame:
         """One row per stored run; config fields flattened as ``cfg.<path>`` columns."""
+        import pandas as pd
+
         rows = []
         for p in self.entries():
             d = json.loads(p.read_text())

@@ -136,7 +136,7 @@ def test_model_validation_names_the_field():
 
 
 def test_refinement_perturbs_chains_within_their_joint_limits():
-    from sfx.refine import _perturb
+    from sfx.refine import perturb
 
     c = Chain(lengths=(0.2, 0.1, 0.1), radius=0.01, masses=(1, 1, 1), stiffness=(1, 1),
               limits=(0.5, 0.3))
@@ -147,6 +147,6 @@ def test_refinement_perturbs_chains_within_their_joint_limits():
     rng = np.random.default_rng(0)
     x = np.array([0, 0, 0, 0, 0, 0, 1, 0.49, -0.29])
     for _ in range(50):
-        y = _perturb(P, x, 0.05, rng)
+        y = perturb(P, x, 0.05, rng)
         assert np.all(np.abs(y[7:]) <= [0.5, 0.3])
         assert abs(np.linalg.norm(y[3:7]) - 1) < 1e-12

@@ -5,9 +5,10 @@ import pytest
 
 from sfx.collision import collision_for
 from sfx.config import compose
+from sfx.errors import InvalidConfig, UnknownName
 from sfx.geometry import Box, Capsule, Pose, Sphere
 from sfx.models import RigidBody
-from sfx.primitives import PrimitiveRigidCollision, _segment_box_d2
+from sfx.primitives import PrimitiveRigidCollision, segment_box_d2
 from sfx.scenarios import load_scene
 from sfx.world import CollisionWorld
 
@@ -25,7 +26,7 @@ def test_segment_box_distance_is_exact():
     for _ in range(300):
         a, b = rng.uniform(-0.6, 0.6, 3), rng.uniform(-0.6, 0.6, 3)
         dense = _point_box_d(a + t * (b - a), he).min()
-        exact = np.sqrt(_segment_box_d2(a, b, he))
+        exact = np.sqrt(segment_box_d2(a, b, he))
         assert exact <= dense + 1e-12
         worst = max(worst, dense - exact)
     # the dense grid's step is 1.7e-4 m at most: its minimum is within that of the exact one
@@ -116,6 +117,9 @@ def test_unsupported_shapes_are_refused():
     with pytest.raises(TypeError, match="capsules/spheres/boxes"):
         PrimitiveRigidCollision(world, model)
     assert not isinstance(collision_for(model, world), PrimitiveRigidCollision)
-    with pytest.raises(ValueError, match="valid are auto, pybullet, primitives"):
+    with pytest.raises(UnknownName, match="auto, capsules, ellipses, frustum, primitives, "
+                                          "pybullet"):
         collision_for(model, world, backend="fcl")
+    with pytest.raises(InvalidConfig, match="scenario.collision = 'primitives'.*obstacles capsules/spheres/boxes"):
+        collision_for(model, world, backend="primitives")
     world.close()

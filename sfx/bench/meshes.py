@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from sfx.geometry import Box, Capsule, Mesh, Sphere
-from sfx.primitives import _rotation
+from sfx.objects.quaternion import rotation_matrix
 from sfx.world import CollisionWorld
 
 
@@ -53,7 +53,7 @@ def mesh_world(world: CollisionWorld) -> CollisionWorld:
                 v, f = _box_mesh(s.half_extents)
             else:
                 raise TypeError(f"mesh_world: no tessellation of {type(s).__name__}")
-            v = v @ _rotation(np.asarray(s.pose.quat)).T + np.asarray(s.pose.pos)
+            v = v @ rotation_matrix(np.asarray(s.pose.quat)).T + np.asarray(s.pose.pos)
             vs.append(v)
             fs.append(f + n)
             n += len(v)

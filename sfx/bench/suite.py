@@ -94,7 +94,7 @@ def _baseline_problem(scene, how: str):
 
         return with_collision(scene.problem, FishCollision(scene.world, scene.problem.model)), None
     if how == "capsules":
-        from sfx.analytic import CapsuleWorld
+        from sfx.collision.capsules import CapsuleWorld
 
         col = scene.problem.collision
         return with_collision(scene.problem, CapsuleWorld(

@@ -17,13 +17,13 @@ import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
-from sfx.collision import collision_for
+from sfx.collision import make_collision
 from sfx.planning import Counters, MotionValidator, StateIO, ValidityChecker, make_space
 from sfx.problem import EscapeProblem
 
 
 def _space_information(problem: EscapeProblem):
-    io = StateIO(problem.model.kind, problem.model.dim)
+    io = StateIO(problem.model.space)
     space = make_space(problem)
     si = ob.SpaceInformation(space)
     c = Counters()
@@ -103,5 +103,5 @@ def with_collision(problem: EscapeProblem, collision) -> EscapeProblem:
 
 
 def with_backend(problem: EscapeProblem, world, backend: str) -> EscapeProblem:
-    """A copy of ``problem`` whose collision test is :func:`collision_for`'s ``backend``."""
-    return with_collision(problem, collision_for(problem.model, world, backend=backend))
+    """A copy of ``problem`` whose collision test is :func:`sfx.collision.make_collision`'s ``backend``."""
+    return with_collision(problem, make_collision(problem.model, world, backend))

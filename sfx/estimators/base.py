@@ -1,10 +1,18 @@
-"""Shared pieces of the estimators: budgets, certification, the registry."""
+"""Shared pieces of the estimators: budgets, certification, the registry.
+
+Each estimator module declares its configuration dataclass (the schema of
+``conf/estimator/<name>.yaml``, fields with units) and registers its function with it:
+``@register("name", Config)``. The function takes the problem, its config and the run's
+budget, seed and frame; keyword arguments named like config fields override the config
+(``estimate("optimal", problem, gamma=0.1)``).
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -109,20 +117,51 @@ def certified_result(
 
 EstimatorFn = Callable[..., EscapeResult]
 ESTIMATORS: dict[str, EstimatorFn] = {}
+"""Estimator functions by name (filled as their modules are imported)."""
+CONFIGS: dict[str, type] = {}
+"""Their configuration dataclasses by name."""
+MODULES = ("optimal", "conservative", "binary", "grid")
+"""The estimator modules of :mod:`sfx.estimators`."""
+
+C = TypeVar("C")
 
 
-def register(name: str) -> Callable[[EstimatorFn], EstimatorFn]:
+def register(name: str, config: type | None = None) -> Callable[[EstimatorFn], EstimatorFn]:
+    """Register an estimator function (and its config dataclass) under ``name``."""
     def deco(fn: EstimatorFn) -> EstimatorFn:
         ESTIMATORS[name] = fn
+        if config is not None:
+            CONFIGS[name] = config
         return fn
 
     return deco
 
 
-def estimate(name: str, problem: EscapeProblem, **kwargs) -> EscapeResult:
-    """Run estimator ``name`` on ``problem``; unknown names list the valid ones."""
-    from sfx.estimators import grid, optimal, sublevel  # noqa: F401 (registration)
+def configured(cls: type[C], config: C | None, overrides: dict[str, Any]) -> C:
+    """``config`` (default: ``cls()``) with ``overrides`` applied; an unknown key is a
+    TypeError naming the valid ones."""
+    cfg = config if config is not None else cls()
+    if overrides:
+        valid = {f.name for f in fields(cls)} - {"name"}  # type: ignore[arg-type]
+        bad = sorted(set(overrides) - valid)
+        if bad:
+            raise TypeError(f"{cls.__name__}: unknown setting(s) {bad}; valid are "
+                            f"{sorted(valid)}")
+        cfg = replace(cfg, **overrides)  # type: ignore[type-var]
+    return cfg
 
+
+def load_all() -> None:
+    """Import every estimator module (registration)."""
+    import importlib
+
+    for m in MODULES:
+        importlib.import_module(f"sfx.estimators.{m}")
+
+
+def estimate(name: str, problem: EscapeProblem, **kwargs: Any) -> EscapeResult:
+    """Run estimator ``name`` on ``problem``; unknown names list the valid ones."""
+    load_all()
     if name not in ESTIMATORS:
         raise UnknownName("estimator", name, ESTIMATORS)
     return ESTIMATORS[name](problem, **kwargs)

@@ -19,29 +19,42 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
+from sfx.collision.base import ExactGrid
 from sfx.errors import InvalidConfig
-from sfx.estimators.base import Budget, certified_result, register
+from sfx.estimators.base import Budget, certified_result, configured, register
 from sfx.planning import Counters
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
 
+__all__ = ["GridEstimator", "grid", "lower_bound", "upper_bound"]
+
+
+@dataclass
+class GridEstimator:
+    """Exact bottleneck search on ``cells``^d cells (point masses, d <= 3)."""
+
+    name: str = "grid"
+    cells: int = 800
+    """Cells per axis (>= 4)."""
+
 
 def _require_grid_problem(problem: EscapeProblem) -> None:
-    c = problem.collision
-    if problem.model.kind != "point" or problem.model.dim > 3:
+    m, c = problem.model, problem.collision
+    space = m.space
+    point = (not space.se3 and space.dim == space.workspace_dim and m.linear_energy is not None
+             and not m.deformable)
+    if not point or space.dim > 3:
         raise InvalidConfig(
             "estimator", "grid",
             f"the grid solver needs a point mass of dimension <= 3; this problem's model is "
-            f"{problem.model.kind} with {problem.model.n_dof} DoF (use optimal/binary/"
-            "conservative)",
+            f"{type(m).__name__} with {m.n_dof} DoF (use optimal/binary/conservative)",
         )
-    if not (hasattr(c, "segments_free") and hasattr(c, "boxes_blocked")):
+    if not isinstance(c, ExactGrid):
         raise InvalidConfig(
             "estimator", "grid",
             "the grid solver needs a world with exact segment and box tests (analytic worlds)",
@@ -67,6 +80,9 @@ def _pairs(shape: tuple[int, ...], off: tuple[int, ...]) -> tuple[np.ndarray, np
 
 def upper_bound(problem: EscapeProblem, cells: int) -> tuple[np.ndarray | None, float, int]:
     """Minimax path through the vertex grid; returns (path, C(path), n edge tests)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
+
     d = problem.model.dim
     lo, hi = problem.low, problem.high
     axes = [np.linspace(lo[i], hi[i], cells + 1) for i in range(d)]
@@ -127,6 +143,8 @@ def _in_goal(problem: EscapeProblem, pts: np.ndarray) -> np.ndarray:
 
 def lower_bound(problem: EscapeProblem, cells: int) -> float:
     """Smallest threshold at which possibly-free cells connect start and goal (certified)."""
+    from scipy import ndimage
+
     d = problem.model.dim
     lo, hi = problem.low, problem.high
     h = (hi - lo) / cells
@@ -166,21 +184,22 @@ def lower_bound(problem: EscapeProblem, cells: int) -> float:
     return max(0.0, float(levels[i]) - problem.e_start)
 
 
-@register("grid")
+@register("grid", GridEstimator)
 def grid(
     problem: EscapeProblem,
+    config: GridEstimator | None = None,
     *,
-    cells: int = 1000,
     budget: Budget | None = None,
     seed: int = 0,
     frame: int = 0,
-    **_ignored: object,
+    **overrides: Any,
 ) -> EscapeResult:
     """Certified bracket [lower, upper] of the escape energy on a grid of ``cells``^d cells.
 
     ``budget`` and ``seed`` are accepted for a uniform interface; the solver is
-    deterministic and not anytime.
+    deterministic and not anytime. ``overrides`` set :class:`GridEstimator` fields.
     """
+    cells = configured(GridEstimator, config, overrides).cells
     _require_grid_problem(problem)
     if not (isinstance(cells, int) and cells >= 4):
         raise InvalidConfig("estimator.cells", cells, "an integer >= 4")

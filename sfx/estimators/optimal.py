@@ -4,36 +4,25 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from typing import Any
 
 from sfx.errors import InvalidConfig
-from sfx.estimators.base import Budget, certified_result, register
-from sfx.planning import PlannerSettings, plan, planner_spec
+from sfx.estimators.base import Budget, certified_result, configured, register
+from sfx.planning import PlannerSettings, planner_spec
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
 
+__all__ = ["OptimalEstimator", "optimal"]
 
-@register("optimal")
-def optimal(
-    problem: EscapeProblem,
-    *,
-    planner: str = "bitstar",
-    settings: PlannerSettings | None = None,
-    budget: Budget | None = None,
-    seed: int = 0,
-    gamma: float = 0.0,
-    prune_sublevel: bool = True,
-    refine: float = 0.0,
-    seed_path: bool = False,
-    frame: int = 0,
-) -> EscapeResult:
-    """Minimise the max-energy cost (hybrid with path length when ``gamma > 0``).
 
-    Parameters
+@dataclass
+class OptimalEstimator:
+    """Energy-biased optimal search (Eq. 6); ``gamma`` > 0 gives the hybrid cost.
+
+    Attributes
     ----------
-    planner : any asymptotically optimal planner of :data:`sfx.planning.PLANNERS`.
-    gamma : mixture parameter of the hybrid cost c_e + gamma c_l (0: energy only).
-    prune_sublevel : restrict sampling to the sublevel set of the best path so far
-        (:func:`sfx.planning.plan`); False runs the plain planner.
+    gamma : mixture parameter of the hybrid cost c_e + gamma c_l (1/m; 0: energy only).
     refine : fraction of the budget (0..1) spent lowering the found path's bottleneck by
         local moves (:func:`sfx.refine.refine_bottleneck`) once the planner has a path;
         0 runs the planner alone (the paper's method).
@@ -42,6 +31,41 @@ def optimal(
         Its search is not charged to ``budget.time_s`` but is counted in the result's
         ``wall_time_s`` and trace times (they run from the estimator's start).
     """
+
+    name: str = "optimal"
+    gamma: float = 0.0
+    refine: float = 0.0
+    """Fraction of the budget spent lowering the found path's bottleneck (0: off)."""
+    seed_path: bool = False
+    """Start from the best certified lift / stretch-and-lift seed path (sfx.seeds)."""
+
+
+@register("optimal", OptimalEstimator)
+def optimal(
+    problem: EscapeProblem,
+    config: OptimalEstimator | None = None,
+    *,
+    planner: str = "bitstar",
+    settings: PlannerSettings | None = None,
+    budget: Budget | None = None,
+    seed: int = 0,
+    prune_sublevel: bool = True,
+    frame: int = 0,
+    **overrides: Any,
+) -> EscapeResult:
+    """Minimise the max-energy cost (hybrid with path length when ``gamma > 0``).
+
+    Parameters
+    ----------
+    config : the :class:`OptimalEstimator` settings (``overrides`` by field name).
+    planner : any asymptotically optimal planner of :data:`sfx.planning.PLANNERS`.
+    prune_sublevel : restrict sampling to the sublevel set of the best path so far
+        (:func:`sfx.planning.plan`); False runs the plain planner.
+    """
+    from sfx.planning import plan
+
+    cfg = configured(OptimalEstimator, config, overrides)
+    gamma, refine, seed_path = cfg.gamma, cfg.refine, cfg.seed_path
     planner_spec(planner, optimizing=True)
     if not (gamma >= 0 and math.isfinite(gamma)):
         raise InvalidConfig("estimator.gamma", gamma, "a finite number >= 0")

@@ -1,57 +1,73 @@
 """Scenarios: a scenario config and a frame in, a :class:`Scene` (escape problem) out.
 
-Each scenario lives in ``sfx/scenarios/<name>.py`` and registers a
+Each scenario lives in ``sfx/scenarios/<name>.py`` and defines a
 :class:`~sfx.scenarios.base.ScenarioSpec` as ``SPEC``; its Hydra config is
-``conf/scenario/<name>.yaml``. Frames are stored under ``data/frames`` (made on first use
+``conf/scenario/<name>.yaml``. Scenario modules are found on disk (every module of this
+package but ``base``, ``toys`` and ``__main__``): adding one is a module and a YAML. Frames are stored under ``data/frames`` (made on first use
 if missing, or by ``nox -s frames``).
 """
 
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import logging
+import pkgutil
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sfx.errors import InvalidConfig, UnknownName
-from sfx.frames import FrameSet, load_or_make
-from sfx.problem import EscapeProblem
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
+from sfx.scenarios.base import Camera, ScenarioConfig, ScenarioSpec, Scene, problem_field
+
+if TYPE_CHECKING:
+    from sfx.frames import FrameSet
+    from sfx.problem import EscapeProblem
 
 __all__ = [
     "SCHEMAS",
     "SPECS",
     "Camera",
-    "Scene",
+    "ScenarioConfig",
     "ScenarioSpec",
+    "Scene",
     "build_problem",
     "frame_indices",
     "frames_of",
     "load_scene",
+    "problem_field",
     "spec_of",
 ]
 
 log = logging.getLogger(__name__)
 
-SCENARIO_MODULES = ("ellipses", "hook", "band", "mask", "fish", "bowl", "tori")
-"""Scenario modules in the order of the paper's table ``tab-scenarios``."""
-
+NOT_SCENARIOS = frozenset({"base", "toys", "__main__"})
+"""Modules of this package that are not scenarios (a scenario module defines ``SPEC``)."""
 
 BROKEN: dict[str, str] = {}
 """Scenario modules that failed to import, with the error (the tests require none)."""
 
 
+def _scenario_modules() -> tuple[str, ...]:
+    return tuple(sorted(m.name for m in pkgutil.iter_modules(__path__)
+                        if not m.ispkg and m.name not in NOT_SCENARIOS
+                        and not m.name.startswith("_")))
+
+
+SCENARIO_MODULES = _scenario_modules()
+"""Every scenario module, found on disk: adding one is a module plus its YAML."""
+
+
 def _discover() -> dict[str, ScenarioSpec]:
     specs = {}
     for name in SCENARIO_MODULES:
-        if importlib.util.find_spec(f"sfx.scenarios.{name}") is None:
-            continue
         try:
-            spec = importlib.import_module(f"sfx.scenarios.{name}").SPEC
+            module = importlib.import_module(f"sfx.scenarios.{name}")
         except Exception as err:  # noqa: BLE001 - one broken scenario must not hide the rest
             BROKEN[name] = f"{type(err).__name__}: {err}"
             log.error("scenario %s failed to import: %s", name, BROKEN[name])
+            continue
+        spec = getattr(module, "SPEC", None)
+        if not isinstance(spec, ScenarioSpec):
+            BROKEN[name] = "no SPEC = ScenarioSpec(...) in the module"
             continue
         specs[spec.name] = spec
     return specs
@@ -72,6 +88,8 @@ def spec_of(cfg: Any) -> ScenarioSpec:
 
 def frames_of(cfg: Any, frames_dir: str | Path | None = None) -> FrameSet:
     """The frame sequence of the scenario config ``cfg`` (made and stored if missing)."""
+    from sfx.frames import load_or_make
+
     spec = spec_of(cfg)
     if not spec.stored:
         return spec.make_frames(cfg)
@@ -88,10 +106,12 @@ def frame_indices(cfg: Any, frame: int | str = "all",
     return [fs.index_of(frame)]
 
 
-def load_scene(cfg: Any, frame: int | str = 0, frames_dir: str | Path | None = None) -> Scene:
-    """The :class:`Scene` of ``cfg`` at ``frame`` (index or label)."""
+def load_scene(cfg: Any, frame: int | str = 0, frames_dir: str | Path | None = None,
+               frames: FrameSet | None = None) -> Scene:
+    """The :class:`Scene` of ``cfg`` at ``frame`` (index or label); ``frames``: the
+    scenario's frame table if already read."""
     spec = spec_of(cfg)
-    fs = frames_of(cfg, frames_dir)
+    fs = frames if frames is not None else frames_of(cfg, frames_dir)
     return spec.build(cfg, fs[fs.index_of(frame)])
 
 

@@ -23,33 +23,46 @@ lower, where the frustum is narrower, and needs less stretch. sfx found certifie
 below it (n_b = 3: 0.163 J against 0.206 J, -20 %; the gap shrinks as n_b grows: -0.1 %
 at n_b = 7). Relative errors against it can therefore be negative.
 
-Collision tests are exact and analytic (:func:`sfx.kernels.batch_band_hits_frustum`:
-the gap between a segment and the frustum's surface is convex along the segment). The
-pybullet world of a Scene (pictures, cross-checks) holds a 64-sided convex hull that
-circumscribes the frustum.
+Collision tests are exact and analytic (backend ``frustum``,
+:mod:`sfx.collision.frustum`: the gap between a segment and the frustum's surface is
+convex along the segment). The Scene's world holds the frustum as a
+:class:`sfx.geometry.Frustum` obstacle, which pybullet (``scenario.collision=pybullet``,
+pictures, cross-checks) sees as a 64-sided convex hull that circumscribes it; the floor is
+drawn only (the bounds are the floor).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sfx.collision.base import CollisionBase
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
-from sfx.geometry import Box, Mesh, Pose
-from sfx.kernels import batch_band_hits_frustum
-from sfx.models import Band
+from sfx.geometry import Box, Frustum, Mesh, Pose
+from sfx.objects import Band
 from sfx.problem import EscapeProblem, GoalRegion
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
+from sfx.scenarios.base import (
+    Camera,
+    ScenarioConfig,
+    ScenarioSpec,
+    Scene,
+    collision_of,
+    problem_field,
+)
+
+if TYPE_CHECKING:
+    from sfx.collision.world import CollisionWorld
 
 PAPER_RELATIVE_ERROR = {3: 0.15, 4: 0.48, 5: 0.94, 6: 1.58, 7: 2.70, 8: 3.39, 9: 5.80}
 """The paper's relative error of BIT* against the reference at 300 s, per n_b."""
 
 
 @dataclass
-class BandScenario:
+class BandScenario(ScenarioConfig):
     """Closed elastic band around a frustum (hair tie on a wrist).
 
     Attributes
@@ -63,20 +76,21 @@ class BandScenario:
         ``goal_depth`` deep (m); goal bands are relaxed (E = 0).
     margin : room around the band's start polygon in the bounds (m).
     resolution : largest move of any band point between checked states of an edge (m).
+    collision : backend (null: ``frustum``, the exact test; ``pybullet``: the hull).
     """
 
     name: str = "band"
     n_points: list[int] = field(default_factory=lambda: [3, 4, 5, 6, 7, 8, 9])
-    base_radius: float = 0.199
-    top_radius: float = 0.2717
-    height: float = 0.406
+    base_radius: float = problem_field(0.199)
+    top_radius: float = problem_field(0.2717)
+    height: float = problem_field(0.406)
     rest_radius: float = 0.21
-    stiffness: float | None = None
+    stiffness: float | None = problem_field(None)
     start_height: float = 0.02
-    goal_gap: float = 0.05
-    goal_depth: float = 0.2
-    margin: float = 0.12
-    resolution: float = 0.005
+    goal_gap: float = problem_field(0.05)
+    goal_depth: float = problem_field(0.2)
+    margin: float = problem_field(0.12)
+    resolution: float = problem_field(0.005)
 
 
 def _check(cfg: BandScenario) -> None:
@@ -126,47 +140,14 @@ def polygon(n: int, inradius: float, z: float, phase: float = 0.0) -> np.ndarray
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), np.full(n, z)], axis=1)
 
 
-class FrustumWorld:
-    """Exact band-vs-frustum tests (the floor is the bounds' ``z >= 0``)."""
-
-    def __init__(self, cfg: BandScenario, model: Band) -> None:
-        self.r0 = float(cfg.base_radius)
-        self.slope = float((cfg.top_radius - cfg.base_radius) / cfg.height)
-        self.h = float(cfg.height)
-        self.model = model
-        self.n_queries = 0
-        self._min_feature = float(min(cfg.base_radius, cfg.height))
-
-    @property
-    def min_feature(self) -> float:
-        return self._min_feature
-
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
-        return None
-
-    def in_collision(self, x: np.ndarray) -> np.ndarray:
-        x = np.atleast_2d(np.asarray(x, float))
-        self.n_queries += len(x)
-        pts = np.ascontiguousarray(self.model.points(x))
-        return batch_band_hits_frustum(pts, self.model.closed, self.r0, self.slope, self.h)
-
-    def close(self) -> None:
-        """Nothing to release."""
+def frustum(cfg: BandScenario) -> Frustum:
+    """The wrist: a solid frustum standing on the floor z = 0 (m)."""
+    return Frustum(cfg.base_radius, cfg.top_radius, cfg.height)
 
 
 def frustum_mesh(cfg: BandScenario, sides: int = 64) -> Mesh:
-    """A convex hull with ``sides`` facets circumscribing the frustum (for pybullet)."""
-    phi = 2.0 * math.pi * (np.arange(sides) + 0.5) / sides
-    out = 1.0 / math.cos(math.pi / sides)
-    rings = [np.stack([r * out * np.cos(phi), r * out * np.sin(phi), np.full(sides, z)], 1)
-             for r, z in ((cfg.base_radius, 0.0), (cfg.top_radius, cfg.height))]
-    v = np.concatenate(rings)
-    faces = [[0, i + 1, i] for i in range(1, sides - 1)]  # outward normals: -z at the base
-    faces += [[sides, sides + i, sides + i + 1] for i in range(1, sides - 1)]
-    for i in range(sides):
-        j = (i + 1) % sides
-        faces += [[i, j, sides + j], [i, sides + j, sides + i]]
-    return Mesh(v, np.asarray(faces, dtype=np.int64))
+    """A convex hull with ``sides`` facets circumscribing the frustum (what pybullet gets)."""
+    return Frustum(cfg.base_radius, cfg.top_radius, cfg.height, sides=sides).hull()
 
 
 def _frames(cfg: BandScenario) -> FrameSet:
@@ -183,18 +164,22 @@ def _frames(cfg: BandScenario) -> FrameSet:
     })
 
 
-def build_world(cfg: BandScenario):
-    """The pybullet world of the frustum (pictures and cross-checks)."""
-    from sfx.world import CollisionWorld
+def build_world(cfg: BandScenario) -> CollisionWorld:
+    """The world of the frustum (obstacle ``frustum``; the floor is drawn only)."""
+    from sfx.collision.world import CollisionWorld
 
     world = CollisionWorld()
-    world.add_obstacle([frustum_mesh(cfg)], name="frustum", color=(0.85, 0.7, 0.55, 1.0))
-    world.add_obstacle([Box((0.8, 0.8, 0.01), pose=Pose((0.0, 0.0, -0.01)))], name="floor",
-                       color=(0.6, 0.6, 0.6, 1.0))
+    world.add_obstacle([frustum(cfg)], name="frustum", color=(0.85, 0.7, 0.55, 1.0))
+    world.add_visual([Box((0.8, 0.8, 0.01), pose=Pose((0.0, 0.0, -0.01)))],
+                     color=(0.6, 0.6, 0.6, 1.0))
     return world
 
 
-def make_problem(cfg: BandScenario, n: int, start: np.ndarray) -> EscapeProblem:
+def make_problem(cfg: BandScenario, n: int, start: np.ndarray,
+                 world: CollisionWorld | None = None) -> EscapeProblem:
+    """The escape problem of the band of ``n`` points at ``start``; its collision test is
+    the configured backend among ``world``'s obstacles (a new :func:`build_world`, owned by
+    the test, if none is given)."""
     model = Band(n_points=n, stiffness=stiffness(cfg, n), rest_lengths=rest_length(cfg, n),
                  closed=True)
     reach = cfg.top_radius / math.cos(math.pi / n) + cfg.margin
@@ -203,9 +188,14 @@ def make_problem(cfg: BandScenario, n: int, start: np.ndarray) -> EscapeProblem:
     high = np.tile([reach, reach, top], n)
     g_lo = (-0.5 * reach, -0.5 * reach, cfg.height + cfg.goal_gap)
     g_hi = (0.5 * reach, 0.5 * reach, cfg.height + cfg.goal_gap + cfg.goal_depth)
+    own = world is None
+    world = world if world is not None else build_world(cfg)
+    collision = collision_of(cfg, model, world, "frustum")
+    if own and isinstance(collision, CollisionBase):
+        collision.own(world)
     return EscapeProblem(
         model=model,
-        collision=FrustumWorld(cfg, model),
+        collision=collision,
         low=low,
         high=high,
         start=start,
@@ -218,10 +208,11 @@ def make_problem(cfg: BandScenario, n: int, start: np.ndarray) -> EscapeProblem:
 def _build(cfg: BandScenario, frame: Frame) -> Scene:
     _check(cfg)
     n = int(frame.params["n_points"])
-    problem = make_problem(cfg, n, frame.object)
+    world = build_world(cfg)
+    problem = make_problem(cfg, n, frame.object, world)
     return Scene(
         problem=problem,
-        world=build_world(cfg),
+        world=world,
         frame=frame,
         reference=reference_energy(cfg, n),
         reference_note="upper bound (the paper's reference): the band stretched horizontally "
@@ -237,7 +228,6 @@ SPEC = ScenarioSpec(
     schema=BandScenario,
     make_frames=_frames,
     build=_build,
-    frame_params=lambda cfg: {"n_points": list(cfg.n_points), "rest_radius": cfg.rest_radius,
-                              "start_height": cfg.start_height},
     description="closed elastic band around a conical frustum (hair tie on a wrist)",
+    collision="frustum",
 )

@@ -42,10 +42,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sfx.collision import collision_for
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
 from sfx.geometry import (
@@ -61,10 +61,20 @@ from sfx.geometry import (
     quat_rotate,
     torus_capsules,
 )
-from sfx.models import RigidBody
+from sfx.objects import RigidBody
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
-from sfx.world import CollisionWorld, pb
+from sfx.scenarios.base import (
+    Camera,
+    ScenarioConfig,
+    ScenarioSpec,
+    Scene,
+    collision_of,
+    frame_fields,
+    problem_field,
+)
+
+if TYPE_CHECKING:
+    from sfx.collision.world import CollisionWorld
 
 OBJECTS = ("tennis_ball", "tape_roll", "glue_stick", "banana")
 IDENTITY7 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
@@ -74,7 +84,7 @@ SIM_GROUP = 8  # collision group of the simulated body: obstacles, not checkers,
 
 
 @dataclass
-class BowlParams:
+class BowlParams(ScenarioConfig):
     """Bowls, flange, simulation and problem settings shared by ``bowl`` and ``tori``.
 
     Attributes
@@ -87,6 +97,7 @@ class BowlParams:
         (the bowl's is 1; Bullet multiplies them). rolling_friction : m. damping : linear
         and angular. drop_gap, clearance : m. drop_tilt_deg : deg. seed : drop poses.
     bounds_margin, goal_depth, resolution : m (resolution null: feature / 4).
+    collision : backend (null: ``auto``: pybullet, the bowl has cylinders).
     """
 
     name: str = "bowl"
@@ -112,9 +123,9 @@ class BowlParams:
     drop_tilt_deg: float = 10.0
     clearance: float = 1e-5
     seed: int = 0
-    bounds_margin: float = 0.02
-    goal_depth: float = 0.02
-    resolution: float | None = None
+    bounds_margin: float = problem_field(0.02)
+    goal_depth: float = problem_field(0.02)
+    resolution: float | None = problem_field(None)
 
 
 @dataclass
@@ -152,7 +163,7 @@ class Item:
 
 # ----------------------------------------------------------------------------- checks
 
-def _positive(cfg: object, *names: str) -> None:
+def check_positive(cfg: object, *names: str) -> None:
     for n in names:
         v = getattr(cfg, n)
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
@@ -161,7 +172,7 @@ def _positive(cfg: object, *names: str) -> None:
 
 def check_params(cfg: BowlParams) -> None:
     """Validate the shared fields (raises :class:`InvalidConfig` naming the field)."""
-    _positive(cfg, "wall_radius", "floor_thickness", "floor_radius", "ring_spacing",
+    check_positive(cfg, "wall_radius", "floor_thickness", "floor_radius", "ring_spacing",
               "max_sag", "flange_radius", "flange_thickness", "arm_radius", "arm_length",
               "g", "time_step", "max_sim_time", "friction", "drop_gap", "clearance",
               "bounds_margin", "goal_depth")
@@ -227,6 +238,8 @@ def flange_shapes(cfg: BowlParams) -> list[Shape]:
 
 def make_world(cfg: BowlParams, size: str, poses: dict | None = None) -> CollisionWorld:
     """A world with obstacles ``bowl`` and ``flange`` at ``poses`` (default: identity)."""
+    from sfx.collision.world import CollisionWorld
+
     poses = poses or {}
     world = CollisionWorld()
     for name, shapes, color in (("bowl", bowl_shapes(cfg, size), (0.85, 0.85, 0.9, 1.0)),
@@ -317,19 +330,13 @@ def object_item(cfg: BowlScenario, name: str) -> Item:
 
 def _sim_body(world: CollisionWorld, item: Item, pose7: np.ndarray, cfg: BowlParams) -> int:
     """A dynamic pybullet body of the item's shapes (<= 16) in the world's client."""
-    from sfx.world import _primitive_args
+    from sfx.collision.bodies import MAX_COMPOUND, make_body
 
-    if len(item.shapes) > 16:
-        raise ValueError(f"{item.name}: {len(item.shapes)} shapes, at most 16 for the simulation")
+    if len(item.shapes) > MAX_COMPOUND:
+        raise ValueError(f"{item.name}: {len(item.shapes)} shapes, at most {MAX_COMPOUND} for "
+                         "the simulation")
     c = world.client
-    args = [_primitive_args(s) for s in item.shapes]
-    col = c.createCollisionShapeArray(
-        shapeTypes=[a[0] for a in args], radii=[a[1] for a in args],
-        halfExtents=[a[2] for a in args], lengths=[a[3] for a in args],
-        collisionFramePositions=[s.pose.pos for s in item.shapes],
-        collisionFrameOrientations=[s.pose.quat for s in item.shapes])
-    body = c.createMultiBody(baseMass=item.mass, baseCollisionShapeIndex=col,
-                             basePosition=pose7[:3].tolist(), baseOrientation=pose7[3:].tolist())
+    body = make_body(world.client_id, item.shapes, pose7.tolist(), mass=item.mass)
     c.changeDynamics(body, -1, localInertiaDiagonal=list(item.inertia),
                      lateralFriction=cfg.friction, rollingFriction=cfg.rolling_friction,
                      spinningFriction=cfg.rolling_friction, restitution=0.0,
@@ -414,8 +421,14 @@ def make_frames(cfg: BowlScenario) -> FrameSet:
               for i, s in enumerate(cfg.bowls) for j, o in enumerate(cfg.objects)]
     meta = {"how": "pybullet forward simulation: each object dropped into each bowl, settled, "
                    "lifted free of the planning geometry (param lift)", "seed": cfg.seed,
-            "generator": "sfx.scenarios.bowl.make_frames", "pybullet": pb.getAPIVersion()}
+            "generator": "sfx.scenarios.bowl.make_frames", "pybullet": pybullet_version()}
     return FrameSet("bowl", frames, meta, coords=list(RigidBody.coordinate_names))
+
+
+def pybullet_version() -> int:
+    from sfx.collision.bodies import pb
+
+    return int(pb.getAPIVersion())
 
 
 # ----------------------------------------------------------------------------- scenes
@@ -438,7 +451,7 @@ def make_scene(cfg: BowlParams, size: str, item: Item, frame: Frame, name: str) 
     """The escape problem of ``item`` at the frame's pose in bowl ``size`` (see module doc)."""
     world = make_world(cfg, size, dict(frame.obstacles))
     model = RigidBody(shapes=item.shapes, mass=item.mass, g=cfg.g)
-    collision = collision_for(model, world)
+    collision = collision_of(cfg, model, world)
     (lo, hi), ro = world.obstacle_aabb(), model.radius
     w = float(max(-lo[0], hi[0], -lo[1], hi[1])) + ro + cfg.bounds_margin
     z_goal = float(lo[2]) - ro - 1e-3  # the whole object below every obstacle
@@ -480,17 +493,15 @@ def build(cfg: BowlScenario, frame: Frame) -> Scene:
 def check(cfg: BowlScenario) -> None:
     """Validate the config (raises :class:`InvalidConfig` naming the field)."""
     check_params(cfg)
-    _positive(cfg, "ball_radius", "ball_mass", "tape_outer_radius", "tape_inner_radius",
+    check_positive(cfg, "ball_radius", "ball_mass", "tape_outer_radius", "tape_inner_radius",
               "tape_width", "tape_mass", "glue_radius", "glue_length", "glue_mass",
               "banana_length", "banana_radius", "banana_bend_radius", "banana_mass")
     if not cfg.objects or any(o not in OBJECTS for o in cfg.objects):
         raise InvalidConfig("scenario.objects", cfg.objects, f"a list of {', '.join(OBJECTS)}")
 
 
-def frame_params(cfg: BowlParams) -> dict:
-    """Every field the frames depend on: all but the problem settings (bowl and tori)."""
-    skip = {"name", "bounds_margin", "goal_depth", "resolution"}
-    return {k: v for k, v in vars(cfg).items() if k not in skip}
+frame_params = frame_fields
+"""Every field the frames depend on: all but the problem settings (bowl and tori)."""
 
 
 SPEC = ScenarioSpec(

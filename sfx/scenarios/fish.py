@@ -1,6 +1,6 @@
 """Scooping a fish with a shovel (figure ``fig-qual`` bottom): a 10-link chain, 15 DoF.
 
-Object (``design.md``): a :class:`sfx.models.Chain` of 10 links of 3 cm (0.30 m), radius
+Object (``design.md``): a :class:`sfx.objects.Chain` of 10 links of 3 cm (0.30 m), radius
 1.25 cm, 0.1 kg each, 9 revolute joints about the links' y axis (one bending plane),
 limits +-[.5 .4 .3 .25 .25 .2 .2 .15 .1] rad, k = 10 N m/rad: E = sum m g z_i + sum
 1/2 k a_j^2 (Eq. 1), g = 9.81.
@@ -33,24 +33,43 @@ of its axis must pass the rim's lowest height).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 
-from sfx.collision import ChainCollision, chain_link_shapes
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
-from sfx.geometry import Box, Capsule, Pose, Shape, aabb, quat_from_z_to
-from sfx.models import Chain, G, slerp
-from sfx.primitives import PrimitiveChainCollision
+from sfx.geometry import Box, Capsule, Pose, Shape, quat_from_z_to
+from sfx.objects import Chain, G
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
-from sfx.world import BulletClient, CollisionWorld, _primitive_args, pb, quiet_fds
+from sfx.scenarios.base import (
+    Camera,
+    ScenarioConfig,
+    ScenarioSpec,
+    Scene,
+    collision_of,
+    problem_field,
+)
+
+if TYPE_CHECKING:
+    from sfx.collision.world import CollisionWorld
+
+FishChain = Chain
+"""The fish's model: :class:`sfx.objects.Chain` (its compiled kinematics moved there)."""
+
+
+def __getattr__(name: str) -> object:
+    """``FishCollision`` is :class:`sfx.collision.pybullet.BroadphaseChainCollision`."""
+    if name == "FishCollision":
+        from sfx.collision.pybullet import BroadphaseChainCollision
+
+        return BroadphaseChainCollision
+    raise AttributeError(f"module 'sfx.scenarios.fish' has no attribute {name!r}")
 
 
 @dataclass
-class FishScenario:
+class FishScenario(ScenarioConfig):
     """Scooping a fish (module docstring); m, kg, N m/rad, rad, s, degrees.
 
     ``shovel_keys``: rows (t, x, z, pitch) of the blade's front bottom edge (pitch > 0
@@ -58,7 +77,8 @@ class FishScenario:
     the hand (pitch 0: held axis along -x, palm up) until it takes the handle at
     ``grip_time``; ``fish_x``: the fish's line on the table (spine along y); bounds: the
     table footprint +- ``margin``; ``resolution``: motion-checking step (null:
-    ``resolution_fraction`` of the thinnest feature, the 8 mm blade).
+    ``resolution_fraction`` of the thinnest feature, the 8 mm blade); ``collision``: the
+    backend (null: ``primitives``, the exact compiled kernels; ``pybullet``).
     """
 
     name: str = "fish"
@@ -83,9 +103,9 @@ class FishScenario:
     fish_x: float = 0.06
     n_frames: int = 70
     sim_dt: float = 0.001
-    margin: float = 0.2
-    resolution: float | None = None
-    resolution_fraction: float = 0.25
+    margin: float = problem_field(0.2)
+    resolution: float | None = problem_field(None)
+    resolution_fraction: float = problem_field(0.25)
 
 
 WALL, BEVEL, HANDLE = 0.01, 15.0, (0.012, 0.16, 35.0)
@@ -154,99 +174,11 @@ def table_shapes(cfg: FishScenario) -> list[Shape]:
 # ----------------------------------------------------------------------------- the fish
 
 
-@njit(cache=True)
-def _fk(x: np.ndarray, lengths: np.ndarray, axis: np.ndarray):
-    """Compiled :meth:`Chain.link_frames` plus the axis polyline's vertices (N, n + 1, 3)."""
-    n, m = x.shape[0], lengths.shape[0]
-    pos, quat, verts = np.empty((n, m, 3)), np.empty((n, m, 4)), np.empty((n, m + 1, 3))
-    for i in range(n):
-        q, p = x[i, 3:7].copy(), x[i, :3].copy()
-        for j in range(m):
-            if j > 0:
-                h = 0.5 * x[i, 6 + j]
-                s, c = np.sin(h), np.cos(h)
-                b = np.array([s * axis[0], s * axis[1], s * axis[2], c])
-                q = np.array([q[3] * b[0] + q[0] * b[3] + q[1] * b[2] - q[2] * b[1],
-                              q[3] * b[1] - q[0] * b[2] + q[1] * b[3] + q[2] * b[0],
-                              q[3] * b[2] + q[0] * b[1] - q[1] * b[0] + q[2] * b[3],
-                              q[3] * b[3] - q[0] * b[0] - q[1] * b[1] - q[2] * b[2]])
-            ex = np.array([1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]),
-                           2.0 * (q[0] * q[1] + q[2] * q[3]), 2.0 * (q[0] * q[2] - q[1] * q[3])])
-            pos[i, j], quat[i, j] = p, q
-            step = 0.5 * lengths[0] if j == 0 else lengths[j]
-            if j == 0:
-                verts[i, 0] = p - step * ex
-            p = p + step * ex
-            verts[i, j + 1] = p
-    return pos, quat, verts
-
-
-@dataclass(frozen=True)
-class FishChain(Chain):
-    """:class:`sfx.models.Chain` with compiled kinematics (numpy's take 1-3 ms a state) and
-    an interpolation that slerps ``x[3:7]`` only (``Chain.interpolate`` slerps ``x[3:]``,
-    joints included, and returns rows of the wrong width)."""
-
-    def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, self.dim))
-        return _fk(x, np.asarray(self.lengths, float), np.asarray(self.joint_axis, float))
-
-    def link_frames(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self.kinematics(x)[:2]
-
-    def energy(self, x: np.ndarray) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        verts = self.kinematics(x)[2]
-        z = 0.5 * (verts[:, 1:, 2] + verts[:, :-1, 2])  # link centres are midpoints
-        a = x.reshape(-1, self.dim)[:, 7:]
-        e = self.g * z @ np.asarray(self.masses) + 0.5 * (a * a) @ np.asarray(self.stiffness)
-        return e.reshape(x.shape[:-1])
-
-    def interpolate(self, a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        return np.concatenate([a[:3] + t[:, None] * (b[:3] - a[:3]), slerp(a[3:7], b[3:7], t),
-                               a[7:] + t[:, None] * (b[7:] - a[7:])], axis=1)
-
-
 def fish_model(cfg: FishScenario) -> FishChain:
     n = len(cfg.limits) + 1
     return FishChain(lengths=(cfg.link_length,) * n, radius=cfg.link_radius,
                      masses=(cfg.link_mass,) * n, stiffness=(cfg.stiffness,) * (n - 1),
                      limits=tuple(cfg.limits), joint_axis=(0.0, 1.0, 0.0), g=G)
-
-
-class FishCollision(ChainCollision):
-    """:class:`sfx.collision.ChainCollision` (pybullet closest points, contact is a
-    collision) behind a numpy broad phase: only (link, obstacle) pairs whose bounding
-    boxes overlap are queried."""
-
-    def __init__(self, world: CollisionWorld, model: FishChain) -> None:
-        super().__init__(world, model)
-        self._ids = list(world.obstacles)
-        boxes = [aabb(ob.shapes, ob.pose) for ob in world.obstacles.values()]
-        self._lo, self._hi = np.array([b[0] for b in boxes]), np.array([b[1] for b in boxes])
-
-    def in_collision(self, x: np.ndarray) -> np.ndarray:
-        x = np.atleast_2d(np.asarray(x, dtype=float))
-        self._checker.n_queries += len(x)
-        pos, quat, v = self.model.kinematics(x)
-        r = self.model.radius
-        lo, hi = np.minimum(v[:, :-1], v[:, 1:]) - r, np.maximum(v[:, :-1], v[:, 1:]) + r
-        near = np.all((lo[:, :, None] <= self._hi) & (hi[:, :, None] >= self._lo), axis=-1)
-        out = np.zeros(len(x), dtype=bool)
-        bodies, ids, cid = self._checker.bodies, self._ids, self.world.client_id
-        for n in np.flatnonzero(near.any(axis=(1, 2))):
-            links, obs = np.nonzero(near[n])
-            placed = -1
-            for link, o in zip(links.tolist(), obs.tolist(), strict=True):
-                if link != placed:
-                    pb.resetBasePositionAndOrientation(bodies[link], pos[n, link].tolist(),
-                                                       quat[n, link].tolist(), physicsClientId=cid)
-                    placed = link
-                if pb.getClosestPoints(bodies[link], ids[o], 0.0, physicsClientId=cid):
-                    out[n] = True
-                    break
-        return out
 
 
 # ----------------------------------------------------------------------------- simulation
@@ -275,23 +207,21 @@ def poses_at(cfg: FishScenario, t: float) -> dict[str, Pose]:
 
 def _body(client, shapes: list[Shape], mass: float = 0.0) -> int:
     """A simulation body of <= 16 primitives (collision margin 0.1 mm)."""
-    args = [_primitive_args(s) for s in shapes]
-    col = client.createCollisionShapeArray(
-        shapeTypes=[a[0] for a in args], radii=[a[1] for a in args],
-        halfExtents=[a[2] for a in args], lengths=[a[3] for a in args],
-        collisionFramePositions=[s.pose.pos for s in shapes],
-        collisionFrameOrientations=[s.pose.quat for s in shapes])
-    body = client.createMultiBody(mass, col, -1)
-    client.changeDynamics(body, -1, collisionMargin=1e-4)
-    return body
+    from sfx.collision.bodies import MAX_COMPOUND, client_id, make_body
+
+    if len(shapes) > MAX_COMPOUND:
+        raise ValueError(f"{len(shapes)} shapes: at most {MAX_COMPOUND} in one simulated body")
+    return make_body(client_id(client), shapes, mass=mass, margin=1e-4)
 
 
 def _fish_body(client, model: FishChain, pose: np.ndarray) -> int:
     """The fish as a multibody: the planning capsules, limits, free joints, no sleeping."""
+    from sfx.collision.bodies import pb
+
     cols = [client.createCollisionShape(pb.GEOM_CAPSULE, radius=c.radius, height=c.length,
                                         collisionFramePosition=c.pose.pos,
                                         collisionFrameOrientation=c.pose.quat)
-            for (c,) in chain_link_shapes(model)]
+            for (c,) in model.link_shapes()]
     n, ln = model.n_joints, model.lengths
     body = client.createMultiBody(
         model.masses[0], cols[0], -1, pose[:3].tolist(), pose[3:7].tolist(),
@@ -315,6 +245,8 @@ def _fish_body(client, model: FishChain, pose: np.ndarray) -> int:
 
 def simulate(cfg: FishScenario, until: float | None = None) -> list[dict]:
     """Run the scoop: t, the fish state x and the obstacle poses per sample (to ``until`` s)."""
+    from sfx.collision.bodies import BulletClient, pb, quiet_fds
+
     model = fish_model(cfg)
     with quiet_fds():
         client = BulletClient(connection_mode=pb.DIRECT)
@@ -364,6 +296,8 @@ def simulate(cfg: FishScenario, until: float | None = None) -> list[dict]:
 
 def planning_world(cfg: FishScenario, frame: Frame) -> CollisionWorld:
     """The obstacles of one frame: table, shovel and hand at the frame's poses."""
+    from sfx.collision.world import CollisionWorld
+
     world = CollisionWorld()
     world.add_obstacle(table_shapes(cfg), name="table", color=(0.55, 0.4, 0.3, 1.0))
     world.add_obstacle(shovel_shapes(cfg), Pose.from_array(frame.obstacles["shovel"]),
@@ -378,10 +312,12 @@ def make_valid(x: np.ndarray, model: FishChain, world: CollisionWorld, tol: floa
     """Clip the joints to their limits; lift the fish by the least +z (bisection to ``tol``)
     that frees it or, pressed sideways, move it along the summed distinct contact normals,
     at most ``most``; add ``clearance``. Returns the state and the move (m)."""
+    from sfx.collision.bodies import pb
+
     x = x.copy()
     x[3:7] /= np.linalg.norm(x[3:7])
     x[7:] = np.clip(x[7:], -np.asarray(model.limits), np.asarray(model.limits))
-    checker = world.chain_checker(chain_link_shapes(model))
+    checker = world.chain_checker(model.link_shapes())
     poses = np.concatenate(model.link_frames(x), axis=-1)[0]
 
     def free(move: np.ndarray) -> bool:
@@ -453,9 +389,9 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
     check(cfg)
     model = fish_model(cfg)
     world = planning_world(cfg, frame)
-    # exact compiled kernels (sfx.primitives): 2-3 us a state against ~20 us for
-    # FishCollision's pybullet queries, with identical answers (tests/test_primitives.py)
-    collision = PrimitiveChainCollision(world, model)
+    # exact compiled kernels (backend primitives): 2-3 us a state against ~20 us for
+    # pybullet queries behind a broad phase, with identical answers (tests/collision/)
+    collision = collision_of(cfg, model, world, "primitives")
     bottom, top = (float(b[2]) for b in world.obstacle_aabb())
     xy = 0.5 * np.asarray(cfg.table_size[:2]) + cfg.margin
     z_goal, lim = bottom - model.reach - 0.01, np.asarray(model.limits)
@@ -474,6 +410,5 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
 
 SPEC = ScenarioSpec(
     name="fish", schema=FishScenario, make_frames=make_frames, build=_build,
-    frame_params=lambda cfg: {k: v for k, v in asdict(cfg).items()
-                              if k not in ("name", "margin", "resolution", "resolution_fraction")},
-    description="fig-qual bottom: a 10-link fish swept into a shovel and scooped (15 DoF)")
+    description="fig-qual bottom: a 10-link fish swept into a shovel and scooped (15 DoF)",
+    collision="primitives")

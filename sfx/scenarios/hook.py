@@ -47,15 +47,29 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sfx.analytic import segment_distance
-from sfx.collision import collision_for
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
-from sfx.geometry import Box, Capsule, Pose, Shape, capsule_chain, torus_capsules
-from sfx.models import RigidBody, quat_mul, quat_rotate
+from sfx.geometry import (
+    Box,
+    Capsule,
+    Pose,
+    Shape,
+    capsule_chain,
+    segment_distance,
+    torus_capsules,
+)
+from sfx.objects import RigidBody
+from sfx.objects.quaternion import quat_mul, quat_rotate
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
-from sfx.world import BulletClient, CollisionWorld, pb, quiet_fds
+from sfx.scenarios.base import (
+    Camera,
+    ScenarioConfig,
+    ScenarioSpec,
+    Scene,
+    collision_of,
+    frame_fields,
+    problem_field,
+)
 
 HALF = math.sqrt(0.5)
 Q_HANG = np.array([0.0, HALF, 0.0, HALF])
@@ -65,7 +79,7 @@ Q_UPRIGHT = quat_mul(Q_HANG, np.array([0.0, 0.0, 1.0, 0.0]))
 
 
 @dataclass
-class HookScenario:
+class HookScenario(ScenarioConfig):
     """A ring (torus of capsules, 6 DoF, E = m g z) on a J hook; see the module docstring.
 
     Attributes
@@ -86,6 +100,7 @@ class HookScenario:
     goal_depth : m, height of the goal box, whose top lies 0.01 m below the ring's reach
         under the lowest obstacle point.
     path_margin : m above the critical height of the certified reference path.
+    collision : backend (null: ``auto``, the exact compiled capsule kernels).
     """
 
     name: str = "hook"
@@ -101,7 +116,7 @@ class HookScenario:
     plate_y: float = 0.25
     plate_thickness: float = 0.01
     mass: float = 1.0
-    g: float = 1.0
+    g: float = problem_field(1.0)
     sim_gravity: float = 9.81
     time_step: float = 0.001
     friction: float = 0.5
@@ -110,10 +125,10 @@ class HookScenario:
     n_frames: int = 27
     frame_interval: float = 0.05
     clearance: float = 1e-5
-    resolution: float | None = None
-    bounds_margin: float = 0.03
-    goal_depth: float = 0.03
-    path_margin: float = 2e-5
+    resolution: float | None = problem_field(None)
+    bounds_margin: float = problem_field(0.03)
+    goal_depth: float = problem_field(0.03)
+    path_margin: float = problem_field(2e-5)
 
 
 # ----------------------------------------------------------------------------- geometry
@@ -304,33 +319,17 @@ def pure_lift(cfg: HookScenario, start: np.ndarray, step: float = 5e-4) -> float
 # ----------------------------------------------------------------------------- frames
 
 
-def _sim_body(client: BulletClient, shapes: list[Shape], pose: Pose, mass: float,
+def _sim_body(cid: int, shapes: list[Shape], pose: Pose, mass: float,
               inertia: tuple[float, float, float]) -> int:
-    """A pybullet body of capsules/boxes: base + fixed links of <= 12 shapes each, each
-    part carrying its share of the mass and inertia about the body origin."""
-    def compound(chunk: list[Shape]) -> int:
-        caps = [isinstance(s, Capsule) for s in chunk]
-        return client.createCollisionShapeArray(
-            shapeTypes=[pb.GEOM_CAPSULE if c else pb.GEOM_BOX for c in caps],
-            radii=[s.radius if c else 0.0 for s, c in zip(chunk, caps, strict=True)],
-            halfExtents=[(0, 0, 0) if c else s.half_extents for s, c in zip(chunk, caps,
-                                                                            strict=True)],
-            lengths=[s.length if c else 0.0 for s, c in zip(chunk, caps, strict=True)],
-            collisionFramePositions=[s.pose.pos for s in chunk],
-            collisionFrameOrientations=[s.pose.quat for s in chunk])
+    """A simulated body of capsules/boxes (:func:`sfx.collision.bodies.make_body`): base +
+    fixed links of <= 12 shapes each, each part carrying its share of the mass and
+    inertia about the body origin, restitution 0."""
+    from sfx.collision.bodies import make_body, pb
 
-    cols = [compound(shapes[i:i + 12]) for i in range(0, len(shapes), 12)]
-    n, part = len(cols) - 1, mass / len(cols)
-    body = client.createMultiBody(
-        baseMass=part, baseCollisionShapeIndex=cols[0], basePosition=pose.pos,
-        baseOrientation=pose.quat, linkMasses=[part] * n, linkCollisionShapeIndices=cols[1:],
-        linkVisualShapeIndices=[-1] * n, linkPositions=[(0, 0, 0)] * n,
-        linkOrientations=[(0, 0, 0, 1)] * n, linkInertialFramePositions=[(0, 0, 0)] * n,
-        linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=[0] * n,
-        linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0, 0, 1)] * n)
-    for link in range(-1, n):
-        kw = {"localInertiaDiagonal": [i / len(cols) for i in inertia]} if mass > 0 else {}
-        client.changeDynamics(body, link, restitution=0.0, **kw)
+    body = make_body(cid, shapes, pose, mass=mass, inertia=inertia if mass > 0 else None,
+                     chunk=12)
+    for link in range(-1, pb.getNumJoints(body, physicsClientId=cid)):
+        pb.changeDynamics(body, link, restitution=0.0, physicsClientId=cid)
     return body
 
 
@@ -353,14 +352,17 @@ def simulate(cfg: HookScenario) -> tuple[np.ndarray, np.ndarray]:
     if clearance(cfg, x0) <= 0:
         raise InvalidConfig("scenario.drop_height", cfg.drop_height,
                             "a release pose clear of the hook (raise it)")
+    from sfx.collision.bodies import BulletClient, client_id, pb, quiet_fds
+
     with quiet_fds():
         client = BulletClient(connection_mode=pb.DIRECT)
     try:
         client.setGravity(0, 0, -cfg.sim_gravity)
         client.setTimeStep(cfg.time_step)
         client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
-        hook = _sim_body(client, hook_shapes(cfg), Pose(), 0.0, (0, 0, 0))
-        ring = _sim_body(client, ring_shapes(cfg), Pose.from_array(x0), cfg.mass,
+        cid = client_id(client)
+        hook = _sim_body(cid, hook_shapes(cfg), Pose(), 0.0, (0, 0, 0))
+        ring = _sim_body(cid, ring_shapes(cfg), Pose.from_array(x0), cfg.mass,
                          (cfg.mass * i_diam, cfg.mass * i_diam, cfg.mass * i_axis))
         for body in (hook, ring):
             for link in range(-1, client.getNumJoints(body)):
@@ -414,12 +416,8 @@ def make_frames(cfg: HookScenario) -> FrameSet:
     return FrameSet("hook", out, meta=meta, coords=list(RigidBody.coordinate_names))
 
 
-def frame_params(cfg: HookScenario) -> dict:
-    keep = ("ring_outer_radius", "tube_radius", "n_segments", "wire_radius", "bend_radius",
-            "bend_segments", "shank_length", "tip_height", "plate_x", "plate_y",
-            "plate_thickness", "mass", "sim_gravity", "time_step", "friction", "drop_offset",
-            "drop_height", "n_frames", "frame_interval", "clearance")
-    return {k: getattr(cfg, k) for k in keep}
+frame_params = frame_fields
+"""The fields the frames depend on (all but the problem fields)."""
 
 
 # ----------------------------------------------------------------------------- problem
@@ -427,6 +425,8 @@ def frame_params(cfg: HookScenario) -> dict:
 
 def build(cfg: HookScenario, frame: Frame) -> Scene:
     """The escape problem of one frame, its world and the certified reference."""
+    from sfx.collision.world import CollisionWorld
+
     check(cfg)
     world = CollisionWorld()
     world.add_obstacle(hook_shapes(cfg), name="hook")
@@ -440,7 +440,7 @@ def build(cfg: HookScenario, frame: Frame) -> Scene:
     resolution = cfg.resolution or default_resolution(
         min(world.min_feature_size(), 2 * cfg.tube_radius))
     problem = EscapeProblem(
-        model=model, collision=collision_for(model, world), low=low, high=high,
+        model=model, collision=collision_of(cfg, model, world), low=low, high=high,
         start=np.asarray(frame.object, float),
         goal=GoalRegion(low=tuple(low), high=(high[0], high[1], goal_top)),
         resolution=resolution, name=f"hook/{frame.index}", require_goal_below=float(lo[2]))
@@ -470,6 +470,5 @@ SPEC = ScenarioSpec(
     schema=HookScenario,
     make_frames=make_frames,
     build=build,
-    frame_params=frame_params,
     description="rigid ring (6 DoF, m g = 1) dropped onto a hook, 27 frames of its swing",
 )

@@ -25,8 +25,8 @@ Geometry (one sphere and capsules, built in code):
   front of the ear. The mask does not move (held, as in the paper); it and the hand are
   not obstacles.
 
-Collision: :class:`StrapWorld`, the exact segment-capsule test of
-:class:`sfx.analytic.CapsuleWorld` with a faster kernel (~1.5 us per strap). The Scene's
+Collision: backend ``capsules`` (:class:`sfx.collision.capsules.CapsuleWorld`), the exact
+segment-capsule test screened by bounding boxes (~1.5 us per strap). The Scene's
 pybullet world holds the same shapes (pictures, cross-checks in the tests).
 
 Frames (deterministic, no random numbers): a quasi-static overdamped gradient flow
@@ -52,19 +52,29 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 
-from sfx.analytic import CapsuleWorld
+from sfx.collision.base import CollisionBase
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
 from sfx.geometry import Capsule, Pose, Sphere, quat_from_z_to
-from sfx.kernels import closest_on_segments, segment_box_disjoint
-from sfx.models import Band
+from sfx.objects import Band
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.scenarios.base import Camera, ScenarioSpec, Scene
-from sfx.world import CollisionWorld
+from sfx.scenarios.base import Camera, ScenarioConfig, ScenarioSpec, Scene, collision_of
+
+if TYPE_CHECKING:
+    from sfx.collision.world import CollisionWorld
+
+
+def __getattr__(name: str) -> object:
+    """``StrapWorld`` moved to :mod:`sfx.collision.capsules` (imported on first use)."""
+    if name == "StrapWorld":
+        from sfx.collision.capsules import StrapWorld
+
+        return StrapWorld
+    raise AttributeError(f"module 'sfx.scenarios.mask' has no attribute {name!r}")
 
 REST_LENGTHS = (0.5, 0.05, 0.05, 0.1, 0.1, 0.1, 0.52)
 """Rest lengths of the seven springs, mask end to mask end (m)."""
@@ -144,54 +154,10 @@ def capsule_shapes(capsules: Capsules) -> list[Sphere | Capsule]:
     return shapes
 
 
-@njit(cache=True)
-def _straps_hit(x, ends, p0, p1, r, lo, hi) -> np.ndarray:
-    """Open straps (N, 3 n) between ``ends`` (2, 3) touching capsules: box screen, then
-    the exact segment distance; a segment at exactly the radius is free."""
-    n_pts = x.shape[1] // 3
-    out = np.zeros(x.shape[0], dtype=np.bool_)
-    pts = np.empty((n_pts + 2, 3))
-    for n in range(x.shape[0]):
-        pts[0] = ends[0]
-        pts[n_pts + 1] = ends[1]
-        for i in range(3 * n_pts):
-            pts[1 + i // 3, i % 3] = x[n, i]
-        for i in range(n_pts + 1):
-            a, b = pts[i], pts[i + 1]
-            for j in range(p0.shape[0]):
-                if segment_box_disjoint(a, b, lo[j], hi[j]):
-                    continue
-                _, _, ex, ey, ez = closest_on_segments(a, b, p0[j], p1[j])
-                if ex * ex + ey * ey + ez * ez < r[j] * r[j]:
-                    out[n] = True
-                    break
-            if out[n]:
-                break
-    return out
-
-
-class StrapWorld(CapsuleWorld):
-    """:class:`sfx.analytic.CapsuleWorld` for an open strap, with a faster kernel: the
-    same exact test (contact is free), screened by bounding boxes, in scalar arithmetic."""
-
-    def __init__(self, capsules: Capsules, model: Band) -> None:
-        super().__init__([(p0, p1, r) for p0, p1, r in capsules], model)
-        if model.closed:
-            raise TypeError("StrapWorld tests open straps")
-        self._lo = np.minimum(self.p0, self.p1) - self.r[:, None]
-        self._hi = np.maximum(self.p0, self.p1) + self.r[:, None]
-        self._ends = np.array([model.fixed_start, model.fixed_end], float)
-
-    def in_collision(self, x: np.ndarray) -> np.ndarray:
-        x = np.ascontiguousarray(x, dtype=float)
-        if x.ndim == 1:
-            x = x[None]
-        self.n_queries += len(x)
-        return _straps_hit(x, self._ends, self.p0, self.p1, self.r, self._lo, self._hi)
-
-
 def make_world() -> CollisionWorld:
     """A pybullet world with the head and the ear (obstacles ``head`` and ``ear``)."""
+    from sfx.collision.world import CollisionWorld
+
     world = CollisionWorld()
     world.add_obstacle(capsule_shapes(head_capsules()), name="head", color=(0.85, 0.7, 0.6, 1))
     world.add_obstacle(capsule_shapes(ear_capsules()), name="ear", color=(0.8, 0.6, 0.5, 1))
@@ -202,7 +168,7 @@ def make_world() -> CollisionWorld:
 
 
 @dataclass
-class MaskScenario:
+class MaskScenario(ScenarioConfig):
     """A mask strap hooked behind an ear (18 DoF, elastic); see the module docstring.
 
     Attributes
@@ -219,6 +185,7 @@ class MaskScenario:
         frame takes ``release_growth`` times the steps of the one before.
     goal_centre, goal_half_width : goal box of every free point, m.
     resolution_fraction : motion-checking step as a fraction of the thinnest obstacle.
+    collision : backend (null: ``capsules``, the exact compiled test; ``pybullet``).
     """
 
     name: str = "mask"
@@ -274,38 +241,6 @@ def make_model(cfg: MaskScenario, goal_energy: float = 0.0) -> Band:
 # ----------------------------------------------------------------------------- simulation
 
 
-@njit(cache=True)
-def _flow_gradient(q, k, rest, p0, p1, r, lo, hi, skin, kc):
-    """grad F (Eq. 2 plus the contact penalty) at every point of the strap q (m, 3), and
-    whether any segment is inside a contact skin (lo, hi: the skins' bounding boxes)."""
-    grad = np.zeros_like(q)
-    touching = False
-    for i in range(q.shape[0] - 1):
-        a, b = q[i], q[i + 1]
-        d = b - a
-        length = np.sqrt(d @ d)
-        if length > rest[i]:
-            g = k * (length - rest[i]) / length * d
-            grad[i + 1] += g
-            grad[i] -= g
-        for j in range(p0.shape[0]):
-            if segment_box_disjoint(a, b, lo[j], hi[j]):
-                continue
-            s, _, ex, ey, ez = closest_on_segments(a, b, p0[j], p1[j])
-            dist = np.sqrt(ex * ex + ey * ey + ez * ez)
-            pen = r[j] + skin - dist
-            if pen > 0.0:
-                touching = True
-                w = -kc * pen / max(dist, 1e-12)
-                grad[i, 0] += (1.0 - s) * w * ex
-                grad[i, 1] += (1.0 - s) * w * ey
-                grad[i, 2] += (1.0 - s) * w * ez
-                grad[i + 1, 0] += s * w * ex
-                grad[i + 1, 1] += s * w * ey
-                grad[i + 1, 2] += s * w * ez
-    return grad, touching
-
-
 class StrapFlow:
     """Overdamped flow of the strap's free points under springs and contact penalties."""
 
@@ -319,6 +254,9 @@ class StrapFlow:
         self.q = np.array([MASK_TOP, *[(0.0, 0.0, 0.0)] * 6, MASK_BOTTOM], float)
         self.step, self.max_move = float(cfg.step), float(cfg.max_move)
         self.step_contact = 0.5 / float(cfg.contact_stiffness)
+        from sfx.scenarios.sim.strap import flow_gradient
+
+        self._gradient = flow_gradient
 
     def run(self, pts: np.ndarray, n_steps: int, held: tuple[int, ...] = ()) -> np.ndarray:
         """``n_steps`` flow steps from ``pts``; points ``held`` (by the fingers) stay put."""
@@ -327,7 +265,7 @@ class StrapFlow:
         free = np.ones(len(pts), bool)
         free[list(held)] = False
         for _ in range(n_steps):
-            grad, touching = _flow_gradient(q, *self.args)
+            grad, touching = self._gradient(q, *self.args)
             move = -(self.step_contact if touching else self.step) * grad[1:-1][free]
             top = float(np.max(np.linalg.norm(move, axis=1)))
             if top > self.max_move:
@@ -471,12 +409,23 @@ def check_goal(cfg: MaskScenario, model: Band, capsules: Capsules) -> None:
         ) from None
 
 
-def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask") -> EscapeProblem:
-    """The escape problem of the strap at ``x`` (exact capsule collision tests)."""
+def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask",
+                 world: CollisionWorld | None = None) -> EscapeProblem:
+    """The escape problem of the strap at ``x``: exact capsule tests (backend ``capsules``
+    on :func:`obstacle_capsules`), or the configured backend among ``world``'s obstacles
+    (a new :func:`make_world`, owned by the test, if none is given)."""
     _check(cfg)
     model = make_model(cfg)
     check_goal(cfg, model, obstacle_capsules())
-    collision = StrapWorld(obstacle_capsules(), model)
+    backend = cfg.collision or "capsules"
+    if backend == "capsules":  # the rows themselves, not their pybullet shapes
+        collision = collision_of(cfg, model, obstacle_capsules(), "capsules")
+    else:
+        own = world is None
+        world = world if world is not None else make_world()
+        collision = collision_of(cfg, model, world)
+        if own and isinstance(collision, CollisionBase):
+            collision.own(world)
     c, h = np.asarray(cfg.goal_centre, float), float(cfg.goal_half_width)
     return EscapeProblem(
         model=model, collision=collision, low=np.tile(LOW, 6), high=np.tile(HIGH, 6),
@@ -486,9 +435,10 @@ def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask") -> Escape
 
 
 def _build(cfg: MaskScenario, frame: Frame) -> Scene:
-    problem = make_problem(cfg, frame.object, name=f"mask/{frame.index}")
+    world = make_world()
+    problem = make_problem(cfg, frame.object, name=f"mask/{frame.index}", world=world)
     return Scene(
-        problem=problem, world=make_world(), frame=frame, reference=None,
+        problem=problem, world=world, frame=frame, reference=None,
         reference_note="none in closed form: zero until the strap is hooked behind the ear",
         camera=Camera(target=(0.0, 0.1, 0.0), distance=1.3, yaw=140.0, pitch=-15.0),
         info={"e_start": problem.e_start, "released": bool(frame.params.get("released", 0)),
@@ -499,4 +449,5 @@ def _build(cfg: MaskScenario, frame: Frame) -> Scene:
 SPEC = ScenarioSpec(
     name="mask", schema=MaskScenario, make_frames=_frames, build=_build,
     frame_params=_frame_params,
-    description="mask strap (open band, 18 DoF) hooked behind an ear: 44 frames")
+    description="mask strap (open band, 18 DoF) hooked behind an ear: 44 frames",
+    collision="capsules")

@@ -37,21 +37,20 @@ import numpy as np
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
 from sfx.geometry import Cylinder, Pose, Shape, capsule_chain, quat_from_z_to
-from sfx.models import RigidBody
+from sfx.objects import RigidBody
 from sfx.scenarios.base import ScenarioSpec, Scene
 from sfx.scenarios.bowl import (
     IDENTITY7,
     BowlParams,
     Item,
-    _positive,
     bowl_index,
     check_params,
-    frame_params,
+    check_positive,
     make_item,
     make_scene,
+    pybullet_version,
     settle,
 )
-from sfx.world import pb
 
 
 @dataclass
@@ -78,7 +77,7 @@ def check(cfg: ToriScenario) -> None:
     """Validate the config (raises :class:`InvalidConfig` naming the field)."""
     check_params(cfg)
     bowl_index(cfg, cfg.bowl, "scenario.bowl")
-    _positive(cfg, "torus_radius", "tube_radius", "mass_45")
+    check_positive(cfg, "torus_radius", "tube_radius", "mass_45")
     if not cfg.tube_radius < cfg.torus_radius:
         raise InvalidConfig("scenario.tube_radius", cfg.tube_radius,
                             f"< torus_radius = {cfg.torus_radius} m")
@@ -145,7 +144,7 @@ def make_frames(cfg: ToriScenario) -> FrameSet:
     meta = {"how": f"pybullet forward simulation: each cut torus dropped flat into bowl "
                    f"{cfg.bowl} and settled; lifted free of the planning geometry (param lift)",
             "generator": "sfx.scenarios.tori.make_frames", "seed": cfg.seed,
-            "pybullet": pb.getAPIVersion()}
+            "pybullet": pybullet_version()}
     return FrameSet("tori", frames, meta, coords=list(RigidBody.coordinate_names))
 
 
@@ -164,6 +163,6 @@ def build(cfg: ToriScenario, frame: Frame) -> Scene:
 
 SPEC = ScenarioSpec(
     name="tori", schema=ToriScenario, make_frames=make_frames, build=build,
-    frame_params=frame_params, description="tori with a 45/60/90/120 degree sector cut away, resting in bowl S "
+    description="tori with a 45/60/90/120 degree sector cut away, resting in bowl S "
                 "(fig-phys iii); e / (m g) in dm",
 )

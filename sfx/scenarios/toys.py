@@ -15,12 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sfx.analytic import CapsuleWorld
-from sfx.collision import collision_for
+from sfx.collision import make_collision
+from sfx.collision.capsules import CapsuleWorld
+from sfx.collision.world import CollisionWorld
 from sfx.geometry import Box, Capsule, Pose, Sphere
-from sfx.models import Band, RigidBody
+from sfx.objects import Band, RigidBody
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.world import CollisionWorld
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ def ball_in_cup(radius: float = 0.03, wall: float = 0.1, half_width: float = 0.1
     bottom = world.obstacle_aabb()[0][2]
     problem = EscapeProblem(
         model=model,
-        collision=collision_for(model, world),
+        collision=make_collision(model, world),
         low=np.array([-0.4, -0.4, -0.5]),
         high=np.array([0.4, 0.4, 0.4]),
         start=np.array([0.0, 0.0, z0, 0, 0, 0, 1]),
@@ -68,7 +68,7 @@ def strap_on_rod(k: float = 10.0, half_span: float = 0.3, rest: float = 0.25,
 
     The rod is a capsule along y through the origin. The free point starts below it,
     stretched (E_0 > 0), and the goal is above it with E <= E_0. ``backend``: the exact
-    analytic capsule test (:class:`sfx.analytic.CapsuleWorld`) or ``"pybullet"``.
+    analytic capsule test (:class:`sfx.collision.capsules.CapsuleWorld`) or ``"pybullet"``.
     """
     a, y_end, rp = half_span, rod_half_length, rod_radius
     start = np.array([0.0, 0.0, -(rp + 0.03)])
@@ -82,7 +82,7 @@ def strap_on_rod(k: float = 10.0, half_span: float = 0.3, rest: float = 0.25,
         world = CollisionWorld()
         axis_y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # capsule z axis onto y
         world.add_obstacle([Capsule(rp, 2 * y_end, pose=Pose((0, 0, 0), axis_y))], name="rod")
-        collision = collision_for(model, world)
+        collision = make_collision(model, world)
     else:
         raise ValueError(f"backend = {backend!r}: 'analytic' or 'pybullet'")
     # the free point at z = 0 beyond the cap: both segments clear the cap's sphere when

@@ -41,12 +41,7 @@ SCENARIOS = {
 
 def _energies(model) -> tuple[bool, bool]:
     """(gravity, elastic) terms of a model's energy."""
-    kind = model.kind
-    if kind == "band":
-        return False, True
-    if kind == "chain":
-        return True, True
-    return True, False
+    return model.energy_terms
 
 
 def scenario_row(name: str, profile: str) -> dict:
@@ -57,7 +52,7 @@ def scenario_row(name: str, profile: str) -> dict:
     try:
         model = scene.problem.model
         e_g, e_e = _energies(model)
-        ws = 2 if model.kind == "point" and model.dim == 2 else 3
+        ws = model.space.workspace_dim
         dofs = {model.n_dof}
         n_frames = len(frames_of(cfg.scenario))
         if name == "band":  # one frame per n_b: 3 n_b DoF
@@ -67,7 +62,7 @@ def scenario_row(name: str, profile: str) -> dict:
     return {
         "scenario": name, "paper": paper_name, "ws_dim": ws,
         "dof": "-".join(str(d) for d in sorted({min(dofs), max(dofs)})),
-        "rigid": model.kind in ("rigid", "point"), "E_g": e_g, "E_e": e_e,
+        "rigid": not model.deformable, "E_g": e_g, "E_e": e_e,
         "planner": "BIT*", "runtime_s": float(getattr(cfg.profile, t_field)),
         "runs": int(getattr(cfg.profile, n_field)), "spb": int(cfg.planner.samples_per_batch),
         "frames": n_frames, "unit": scene.unit,

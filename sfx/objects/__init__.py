@@ -1,0 +1,50 @@
+"""Fixtured object models (Sec. III): one module per model, one contract for all.
+
+* :class:`ObjectModel` (``base.py``): the Protocol every model fulfils -- its C-space
+  (:class:`CSpace`: real blocks, an optional SE(3) block, bounded indices, up axis), its
+  energy (Eq. 1, 2) and how it moves, its goal condition, its collision geometry
+  (:class:`RigidParts` or :class:`PointChain`), its shapes at a configuration, and an
+  optional compiled energy (:class:`CompiledEnergy`).
+* ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody`, ``chain.py``
+  :class:`Chain` (with compiled kinematics), ``band.py`` :class:`Band`.
+* ``quaternion.py``: the one quaternion module (xyzw, Hamilton product).
+
+Conventions, in one place: SI units (m, kg, J, s; N/m for springs, N m/rad for torsion
+springs); gravity acts along ``-up`` (``y`` in 2D, ``z`` in 3D); quaternions are
+``[qx, qy, qz, qw]``, unit norm; a configuration is a flat float vector and every energy
+takes ``(..., dim)`` and returns ``(...)``.
+"""
+
+from __future__ import annotations
+
+from sfx.objects.band import Band
+from sfx.objects.base import (
+    CompiledEnergy,
+    CSpace,
+    ObjectModel,
+    PointChain,
+    RigidParts,
+)
+from sfx.objects.chain import Chain
+from sfx.objects.point import PointMass
+from sfx.objects.rigid import RigidBody
+
+G = 9.81
+"""Standard gravity used by the 3D scenarios, m/s^2."""
+
+MODELS: tuple[type, ...] = (PointMass, RigidBody, Chain, Band)
+"""The models sfx ships (each satisfies :class:`ObjectModel`)."""
+
+__all__ = [
+    "G",
+    "MODELS",
+    "Band",
+    "CSpace",
+    "Chain",
+    "CompiledEnergy",
+    "ObjectModel",
+    "PointChain",
+    "PointMass",
+    "RigidBody",
+    "RigidParts",
+]

@@ -1,0 +1,1 @@
+"""Compiled simulation kernels of the scenarios (imported when frames are made)."""
