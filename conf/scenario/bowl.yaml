@@ -1,47 +1,8 @@
 # Objects resting in bowls S/M/L on a robot flange (fig-phys ii); e / (m g) in dm.
 # Geometry and frame generation: sfx/scenarios/bowl.py. Lengths m, masses kg.
+# Every field, its default and its unit: the schema in sfx/scenarios/bowl.py
+# (override any on the command line, e.g. scenario.<field>=<value>).
 defaults:
   - bowl_schema
   - _self_
 name: bowl
-bowls: [S, M, L]                   # bowl names (frame labels <bowl>/<object>)
-rim_heights: [0.038, 0.053, 0.069] # m, flange face to the rim's crest, one per bowl
-rim_radii: [0.076, 0.082, 0.087]   # m, radius of the rim ring's centre circle
-wall_radius: 0.005                 # m, tube radius of the wall's capsule rings (wall 1 cm)
-floor_thickness: 0.008             # m, floor disc: inner floor this high above the flange
-floor_radius: 0.025                # m, floor disc radius (the wall starts tangent there)
-ring_spacing: 0.006                # m, largest ring spacing along the profile (< 2 wall_radius)
-max_sag: 0.001                     # m, largest chord sag of a ring
-flange_radius: 0.0315              # m, robot flange under the bowl
-flange_thickness: 0.011            # m
-arm_radius: 0.04                   # m, arm link under the flange
-arm_length: 0.05                   # m
-g: 9.81                            # m/s^2
-time_step: 0.004166666666666667    # s, simulation step (1/240)
-max_sim_time: 10.0                 # s, simulation stops at rest or after this
-friction: 0.5                      # -, object's Coulomb coefficient (bowl's is 1)
-rolling_friction: 0.0001           # m, rolling and spinning friction of the object
-damping: 0.1                       # -, pybullet linear and angular damping
-drop_gap: 0.01                     # m, object's lowest point above the floor at release
-drop_tilt_deg: 10.0                # deg, tilt of the release pose (seeded axis)
-clearance: 1.0e-05                 # m, gap left after lifting a penetrating frame free
-seed: 0                            # -, draws each frame's tilt axis and heading
-bounds_margin: 0.02                # m, C-space bounds beyond the obstacles + object radius
-goal_depth: 0.02                   # m, height of the goal box below every obstacle
-resolution: null                   # m, motion-checking step (null: feature / 4)
-objects: [tennis_ball, tape_roll, glue_stick, banana]
-ball_radius: 0.031                 # m
-ball_mass: 0.058                   # kg
-tape_outer_radius: 0.027           # m
-tape_inner_radius: 0.019           # m (chosen: not in the paper)
-tape_width: 0.02                   # m
-tape_mass: 0.032                   # kg
-tape_segments: 16                  # -, boxes around the annulus (8..16)
-glue_radius: 0.013                 # m
-glue_length: 0.106                 # m
-glue_mass: 0.02                    # kg
-banana_length: 0.135               # m, tip to tip along the curved centre line
-banana_radius: 0.015               # m
-banana_bend_radius: 0.09           # m, radius of the centre line's arc
-banana_mass: 0.032                 # kg
-banana_segments: 6                 # -, capsules along the arc
