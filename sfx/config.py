@@ -30,7 +30,7 @@ from sfx.scenarios.ellipses import EllipsesScenario
 
 __all__ = ["ESTIMATOR_CONFIGS", "SCENARIOS", "BinaryEstimator", "Config",
            "ConservativeEstimator", "EllipsesScenario", "GridEstimator", "OptimalEstimator",
-           "compose", "conf_dir"]
+           "compose", "compose_dict", "conf_dir", "config_groups"]
 
 # ----------------------------------------------------------------------------- scenarios
 
@@ -153,10 +153,25 @@ def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:
     The same overrides give the same config (and the same store key) as
     ``python -m sfx.run <overrides>``.
     """
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
     from omegaconf import OmegaConf
 
+    return OmegaConf.to_object(compose_dict(overrides))  # type: ignore[return-value]
+
+
+def compose_dict(overrides: list[str] | tuple[str, ...] = ()) -> Any:
+    """:func:`compose` as Hydra's ``DictConfig`` (for printing; library code takes
+    :class:`Config`)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
     with initialize_config_dir(version_base="1.3", config_dir=conf_dir()):
-        dcfg = hydra_compose(config_name="config", overrides=list(overrides))
-    return OmegaConf.to_object(dcfg)  # type: ignore[return-value]
+        return hydra_compose(config_name="config", overrides=list(overrides))
+
+
+def config_groups() -> dict[str, list[str]]:
+    """The config groups of ``conf/`` and their options (file names, no Hydra)."""
+    from pathlib import Path
+
+    root = Path(conf_dir())
+    return {str(d.relative_to(root)): sorted(p.stem for p in d.glob("*.yaml"))
+            for d in sorted(root.rglob("*")) if d.is_dir() and any(d.glob("*.yaml"))}

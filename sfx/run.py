@@ -221,9 +221,27 @@ def main(dcfg: DictConfig) -> None:
     sys.stdout.flush()
 
 
+def help_text(overrides: list[str]) -> str:
+    """``--help``: usage, the config groups and the composed config (Hydra's own app help
+    lists the groups by composing each one, ~1 s; here they are read off ``conf/``)."""
+    from sfx.config import compose_dict, config_groups
+
+    groups = "\n".join(f"{g}: {', '.join(opts)}" for g, opts in config_groups().items()
+                       if not g.startswith("hydra"))
+    cfg = OmegaConf.to_yaml(compose_dict(overrides))
+    return (f"{__doc__.strip()}\n\n== Configuration groups ==\nCompose your configuration "
+            f"from those groups (group=option)\n\n{groups}\n\n== Config ==\nOverride "
+            f"anything in the config (foo.bar=value)\n\n{cfg}\nHydra's flags and groups: "
+            "python -m sfx.run --hydra-help\n")
+
+
 def cli() -> None:
     """``python -m sfx.run``: a misspelled key fails with the valid keys, then Hydra runs."""
-    err = unknown_key(sys.argv[1:])
+    args = sys.argv[1:]
+    if "--help" in args or "-h" in args:
+        sys.stdout.write(help_text([a for a in args if not a.startswith("-")]))
+        return
+    err = unknown_key(args)
     if err is not None:
         sys.stderr.write(f"error: {err}\n")
         sys.exit(2)

@@ -182,3 +182,37 @@ def test_every_scenario_module_imports_and_has_a_config():
     assert set(SPECS) == set(SCENARIO_MODULES)
     names = {p.stem for p in (Path(conf_dir()) / "scenario").glob("*.yaml")}
     assert set(SPECS) <= names
+
+
+def test_one_run_reads_the_frame_table_once(tmp_path, monkeypatch):
+    from sfx.frames import FrameSet
+    from sfx.run import run_frames
+
+    calls = []
+    real = FrameSet.load.__func__
+
+    def counting(cls, directory, scenario):
+        calls.append(scenario)
+        return real(cls, directory, scenario)
+
+    monkeypatch.setattr(FrameSet, "load", classmethod(counting))
+    cfg = compose(["scenario=hook", "frame=B", "budget.time_s=1", "budget.iterations=20",
+                   f"store={tmp_path}"])
+    (r,) = run_frames(cfg)
+    assert r.frame_label == "B"
+    assert calls == ["hook"]
+
+
+def test_help_is_fast_and_lists_the_groups():
+    import subprocess
+    import sys
+    import time
+
+    t = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "sfx.run", "--help"], capture_output=True,
+                         text=True, timeout=60, check=True)
+    elapsed = time.perf_counter() - t
+    assert "scenario: band, bowl, ellipses, fish, hook, mask, tori" in out.stdout
+    assert "estimator: binary, conservative, grid, optimal" in out.stdout
+    assert "collision: null" in out.stdout
+    assert elapsed < 10.0  # < 1 s warm on an idle machine; generous for loaded CI
