@@ -1,5 +1,5 @@
-"""Sessions: ``nox -s tests`` (fast default), ``lint``, ``frames``, ``reproduce``, ``bench``,
-``notebooks``."""
+"""Sessions: ``nox -s tests`` (fast default), ``tests_all`` (slow cases too: CI), ``lint``,
+``frames``, ``reproduce``, ``bench``, ``notebooks``."""
 
 from __future__ import annotations
 
@@ -16,6 +16,13 @@ def tests(session: nox.Session) -> None:
     """The default test run (slow cases excluded); pass pytest arguments after --."""
     session.install("-e", ".[test]")
     session.run("pytest", "-m", "not slow", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def tests_all(session: nox.Session) -> None:
+    """Every test, the slow ones (marked ``slow``) included: what CI runs."""
+    session.install("-e", ".[test]")
+    session.run("pytest", *session.posargs)
 
 
 @nox.session(python=PYTHON)

@@ -121,6 +121,7 @@ def test_cli_bad_input_exits_nonzero_and_stores_nothing(tmp_path):
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.slow
 def test_multirun_with_joblib(tmp_path):
     p = cli("-m", "estimator=grid", "estimator.cells=60,80", f"store={tmp_path}/s",
             f"hydra.sweep.dir={tmp_path}/sweep", cwd=REPO)
@@ -129,6 +130,7 @@ def test_multirun_with_joblib(tmp_path):
     assert len(list((tmp_path / "sweep").glob("*/result.json"))) == 2
 
 
+@pytest.mark.slow
 def test_sweep_killed_midway_resumes_with_every_run_stored_once(tmp_path):
     """SIGKILL a real joblib sweep, rerun it: each run stored exactly once, no debris."""
     import os

@@ -2,9 +2,12 @@
 
 import json
 
+import pytest
+
 from sfx.reports import execute_notebook
 
 
+@pytest.mark.slow
 def test_gamma_notebook(tmp_path):
     out = tmp_path / "reports"
     nb = execute_notebook("gamma", {"profile": "smoke", "store": str(tmp_path / "store"),
@@ -27,6 +30,7 @@ def test_gamma_notebook(tmp_path):
         assert (out / "gamma" / name).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_fixed_instance_notebook(tmp_path):
     out = tmp_path / "reports"
     execute_notebook("fixed_instance", {"profile": "smoke", "store": str(tmp_path / "store"),
@@ -50,6 +54,7 @@ def _run(name, tmp_path):
     return out / name, json.loads((out / name / "summary.json").read_text())
 
 
+@pytest.mark.slow
 def test_hook_notebook(tmp_path):
     d, s = _run("hook", tmp_path)
     assert s["n_frames"] == 27
@@ -69,6 +74,7 @@ def test_hook_notebook(tmp_path):
         assert (d / f).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_band_notebook(tmp_path):
     d, s = _run("band", tmp_path)
     assert s["n_rows"] == 7
@@ -85,6 +91,7 @@ def test_band_notebook(tmp_path):
     assert (d / "fig-quan-iv.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_qualitative_notebook(tmp_path):
     d, s = _run("qualitative", tmp_path)
     assert s["keys"]["fish"] == {"A": 2, "B": 16, "C": 47, "D": 69}
@@ -105,6 +112,7 @@ def test_qualitative_notebook(tmp_path):
     assert abs(s["mask"]["key_mean"]["A"]) < 1e-6
 
 
+@pytest.mark.slow
 def test_physical_notebook(tmp_path):
     d, s = _run("physical", tmp_path)
     # the paper's own simulated values against the recorded levels

@@ -103,6 +103,7 @@ def in_process(tmp_path_factory) -> dict[str, dict]:
     return {k: comparable(v) for k, v in stored(store).items()}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("launcher", ["joblib", "local"])
 def test_same_results_in_process_and_on_a_launcher(launcher, in_process, tmp_path):
     """The sweeps on a launcher, into their own store: each run bit-identical to the
@@ -178,6 +179,7 @@ def test_cluster_timeout_grows_with_the_budget():
 # ----------------------------------------------------------------------------- the store
 
 
+@pytest.mark.slow
 def test_concurrent_sweeps_on_one_store_store_each_run_once(tmp_path):
     """Two sweep processes (joblib, 2 workers each) on one store, the same four runs
     started at once: each run stored exactly once, every file whole, no temporaries."""
@@ -239,6 +241,7 @@ def test_writers_of_one_key_never_leave_a_partial_file(tmp_path):
 # ----------------------------------------------------------------------------- output
 
 
+@pytest.mark.slow
 def test_cli_on_a_3d_scenario_prints_one_line_and_no_banner(tmp_path):
     p = cli("scenario=hook", "frame=B", "budget.iterations=3000", "budget.time_s=60",
             f"store={tmp_path}/s", f"hydra.run.dir={tmp_path}/run")

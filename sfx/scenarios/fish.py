@@ -404,7 +404,7 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
                                                         cfg.resolution_fraction),
         name=f"fish[{frame.index}]", require_goal_below=bottom)
     return Scene(problem, world, frame, reference=None, reference_note=(
-        "none in closed form (tests/test_scenario_fish.py certifies a lower bound while the "
+        "none in closed form (tests/scenarios/test_fish.py certifies a lower bound while the "
         "fish lies in the shovel)"), camera=Camera((-0.12, 0.0, 0.08), 0.8, 60.0, -35.0))
 
 

@@ -128,6 +128,7 @@ def test_certificate_rejects_a_path_through_an_obstacle(fixed_problem):
     assert "edge 0->1" in cert.failure
 
 
+@pytest.mark.slow
 def test_hybrid_bitstar_never_outlives_its_budget():
     """BIT*'s informed sampler can loop forever under the hybrid cost (zero heuristics);
     the cost callbacks stop it at a hard deadline and the certified path is kept."""

@@ -132,6 +132,7 @@ def test_plate_collisions(scene_b):
 # ----------------------------------------------------------------- frames
 
 
+@pytest.mark.slow
 def test_frames_load_valid_and_labelled(frames):
     assert len(frames) == 27
     assert frames.index_of("B") == 13

@@ -266,6 +266,7 @@ def test_bitstar_early_frame_escapes_at_zero_energy(frames):
     assert 0.0 <= r.escape_energy < 1e-3
 
 
+@pytest.mark.slow
 def test_bitstar_late_frame_is_hooked(frames):
     """At rest behind the ear: every escape path found stretches the strap further.
 

@@ -30,6 +30,7 @@ def test_ball_in_cup_se3_within_3_percent(cup):
     assert np.median(ratios) <= 1.03, ratios
 
 
+@pytest.mark.slow
 def test_strap_on_rod_band_within_3_percent():
     """Open band (Eq. 2: two springs, one free point) around a rod end: closed form.
 

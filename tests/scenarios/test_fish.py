@@ -197,6 +197,7 @@ def test_compiled_kinematics_match_numpy_chain():
 # ----------------------------------------------------------------- frames
 
 
+@pytest.mark.slow
 def test_every_frame_has_a_valid_start(frames):
     assert len(frames) == CFG.n_frames == 70
     assert [frames.index_of(k) for k in "ABCD"] == [2, 16, 47, 69]
