@@ -1,5 +1,6 @@
-"""Sessions: ``nox -s tests`` (fast default), ``tests_all`` (slow cases too: CI), ``lint``,
-``frames``, ``reproduce``, ``bench``, ``notebooks``."""
+"""Sessions: ``nox -s tests`` (fast default), ``tests_all`` (slow cases too: CI), ``lint``
+(ruff, mypy --strict on sfx/objects and sfx/collision), ``frames``, ``reproduce``,
+``bench``, ``notebooks``."""
 
 from __future__ import annotations
 
@@ -27,8 +28,12 @@ def tests_all(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def lint(session: nox.Session) -> None:
-    session.install("ruff>=0.5")
+    """ruff on everything; ``mypy --strict`` on the two contracts (sfx/objects,
+    sfx/collision; pyproject's [tool.mypy]). mypy reads the sources: numpy and numba are
+    the only runtime packages it needs (their types)."""
+    session.install("ruff>=0.5", "mypy>=1.10", "numpy>=1.26", "numba>=0.59")
     session.run("ruff", "check", "sfx", "tests", "notebooks", "noxfile.py")
+    session.run("mypy", "--strict")
 
 
 @nox.session(python=PYTHON)
