@@ -90,9 +90,10 @@ def _baseline_problem(scene, how: str):
         world = mesh_world(scene.world)
         return with_backend(scene.problem, world, "pybullet"), world
     if how == "fishcoll":
-        from sfx.scenarios.fish import FishCollision
+        from sfx.collision.pybullet import BroadphaseChainCollision
 
-        return with_collision(scene.problem, FishCollision(scene.world, scene.problem.model)), None
+        return with_collision(scene.problem, BroadphaseChainCollision(
+            scene.world, scene.problem.model)), None
     if how == "capsules":
         from sfx.collision.capsules import CapsuleWorld
 
