@@ -20,7 +20,8 @@ from typing import Any
 
 from sfx.geometry import Box, Capsule, Cylinder, Frustum, Mesh, Pose, Shape, Sphere
 
-__all__ = ["MAX_COMPOUND", "BulletClient", "chunks", "client_id", "collision_shape", "make_body", "pb",
+__all__ = ["MAX_COMPOUND", "BulletClient", "chunks", "client_id", "collision_shape", "make_body",
+           "make_chain_body", "pb",
            "primitive_args", "quiet_fds", "visual_shape"]
 
 MAX_COMPOUND = 16
@@ -227,4 +228,36 @@ def make_body(
             pb.changeDynamics(body, link, collisionMargin=margin, physicsClientId=cid)
         if color is not None:
             pb.changeVisualShape(body, link, rgbaColor=list(color), physicsClientId=cid)
+    return body
+
+
+def make_chain_body(cid: int, chain: Any, pose: Sequence[float],
+                    margin: float | None = None) -> int:
+    """A simulated articulated body of a :class:`sfx.objects.Chain`: its link capsules,
+    its masses (kg, at the links' midpoints), revolute joints about ``joint_axis`` with the
+    chain's limits (rad); ``pose`` the base pose (7 numbers), ``margin`` as
+    :func:`make_body`. One setting per ``changeDynamics`` call: a call with a rejected
+    one drops all."""
+    cols = [pb.createCollisionShape(pb.GEOM_CAPSULE, radius=c.radius, height=c.length,
+                                    collisionFramePosition=c.pose.pos,
+                                    collisionFrameOrientation=c.pose.quat, physicsClientId=cid)
+            for (c,) in chain.link_shapes()]
+    n, ln = chain.n_joints, chain.lengths
+    body = int(pb.createMultiBody(
+        chain.masses[0], cols[0], -1, list(pose[:3]), list(pose[3:7]),
+        linkMasses=list(chain.masses[1:]), linkCollisionShapeIndices=cols[1:],
+        linkVisualShapeIndices=[-1] * n,
+        linkPositions=[(0.5 * ln[0], 0, 0)] + [(ln[j], 0, 0) for j in range(1, n)],
+        linkOrientations=[(0, 0, 0, 1)] * n,
+        linkInertialFramePositions=[(0.5 * ln[j + 1], 0, 0) for j in range(n)],
+        linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=list(range(n)),
+        linkJointTypes=[pb.JOINT_REVOLUTE] * n, linkJointAxis=[chain.joint_axis] * n,
+        physicsClientId=cid))
+    for j in range(-1, n):
+        if j >= 0:
+            pb.changeDynamics(body, j, jointLowerLimit=-chain.limits[j],
+                              jointUpperLimit=chain.limits[j], physicsClientId=cid)
+        pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=cid)
+        if margin is not None:
+            pb.changeDynamics(body, j, collisionMargin=margin, physicsClientId=cid)
     return body

@@ -215,29 +215,12 @@ def _body(client, shapes: list[Shape], mass: float = 0.0) -> int:
 
 
 def _fish_body(client, model: FishChain, pose: np.ndarray) -> int:
-    """The fish as a multibody: the planning capsules, limits, free joints, no sleeping."""
-    from sfx.collision.bodies import pb
+    """The fish as a multibody (:func:`sfx.collision.bodies.make_chain_body`: the planning
+    capsules, limits, friction 1, margin 0.1 mm), free joints, no sleeping."""
+    from sfx.collision.bodies import client_id, make_chain_body, pb
 
-    cols = [client.createCollisionShape(pb.GEOM_CAPSULE, radius=c.radius, height=c.length,
-                                        collisionFramePosition=c.pose.pos,
-                                        collisionFrameOrientation=c.pose.quat)
-            for (c,) in model.link_shapes()]
-    n, ln = model.n_joints, model.lengths
-    body = client.createMultiBody(
-        model.masses[0], cols[0], -1, pose[:3].tolist(), pose[3:7].tolist(),
-        linkMasses=list(model.masses[1:]), linkCollisionShapeIndices=cols[1:],
-        linkVisualShapeIndices=[-1] * n,
-        linkPositions=[(0.5 * ln[0], 0, 0)] + [(ln[j], 0, 0) for j in range(1, n)],
-        linkOrientations=[(0, 0, 0, 1)] * n,
-        linkInertialFramePositions=[(0.5 * ln[j + 1], 0, 0) for j in range(n)],
-        linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=list(range(n)),
-        linkJointTypes=[pb.JOINT_REVOLUTE] * n, linkJointAxis=[model.joint_axis] * n)
-    for j in range(-1, n):  # one setting per call: a call with a rejected one drops all
-        if j >= 0:
-            client.changeDynamics(body, j, jointLowerLimit=-model.limits[j],
-                                  jointUpperLimit=model.limits[j])
-        client.changeDynamics(body, j, lateralFriction=1.0)
-        client.changeDynamics(body, j, collisionMargin=1e-4)
+    n = model.n_joints
+    body = make_chain_body(client_id(client), model, pose.tolist(), margin=1e-4)
     client.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING)
     client.setJointMotorControlArray(body, list(range(n)), pb.VELOCITY_CONTROL, forces=[0.0] * n)
     return body
