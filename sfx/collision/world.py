@@ -3,10 +3,17 @@
 A :class:`CollisionWorld` owns one pybullet client (``DIRECT``), a set of static
 obstacles and the query objects built on them:
 
-* :class:`~sfx.collision.checkers.RigidChecker` -- one rigid object, a 7-vector pose per configuration;
-* :class:`~sfx.collision.checkers.ChainChecker` -- several rigid links (fish, chains), one pose per link, links do
-  not collide with each other;
-* :class:`~sfx.collision.checkers.BandChecker` -- a polyline or closed band of points (elastic bands, straps).
+* :class:`~sfx.collision.checkers.RigidChecker` -- one rigid object, a 7-vector pose per
+  configuration;
+* :class:`~sfx.collision.checkers.ChainChecker` -- several rigid links (fish, chains), one
+  pose per link, links do not collide with each other;
+* :class:`~sfx.collision.checkers.BandChecker` -- a polyline or closed band of points
+  (elastic bands, straps).
+
+Bodies come from :func:`sfx.collision.bodies.make_body`; the checkers reach the world
+through its public members (no import of this module: no cycle). A
+:class:`~sfx.geometry.Frustum` is its circumscribing hull to pybullet (ray-cast like any
+hull); :meth:`CollisionWorld.add_visual` adds bodies that are drawn only.
 
 A collision is penetration or contact at distance <= 0 (``getClosestPoints(..., 0)``).
 Conventions are those of :mod:`sfx.geometry`: metres, xyzw quaternions, 7-vector poses
@@ -23,7 +30,7 @@ Exactness measures taken here (see ``docs/pitfalls.md``):
   hulls almost always;
 * a ray that starts inside an obstacle does not report it: a band is in collision when its
   first point touches an obstacle or a segment touches one (see
-  :meth:`BandChecker.in_collision` for why rays suffice);
+  :meth:`~sfx.collision.checkers.BandChecker.in_collision` for why rays suffice);
 * rays are not exact either: Bullet's convex cast stops within ~1 mm, so rays graze
   spheres and capsules they miss (false hits, about 1 in 3 of segments passing within
   1 mm). Every ray hit is confirmed with closest points of a thin capsule along the
@@ -53,7 +60,7 @@ from sfx.collision.checkers import (
     Checker,
     RigidChecker,
 )
-from sfx.geometry import Cylinder, Frustum, Pose, Shape, aabb, min_feature_size
+from sfx.geometry import Cylinder, Pose, Shape, aabb, min_feature_size
 
 __all__ = ["MARGIN", "CollisionWorld", "Obstacle"]
 
@@ -123,7 +130,7 @@ class CollisionWorld:
 
     @property
     def sweep_bodies(self) -> list[int]:
-        """Obstacles containing a cylinder or frustum (band segments use closest points)."""
+        """Obstacles containing a cylinder (band segments use closest points)."""
         return self._sweep_bodies
 
     @property
@@ -219,7 +226,7 @@ class CollisionWorld:
         if len(tuple(color)) != 4:
             raise ValueError(f"add_obstacle: color = {color!r}: must be RGBA, 4 numbers in [0, 1]")
         pose = pose if pose is not None else Pose()
-        sweep = any(isinstance(s, Cylinder | Frustum) for s in shapes)
+        sweep = any(isinstance(s, Cylinder) for s in shapes)  # a Frustum is a hull: rays
         body = self.make_body(shapes, pose, SWEEP_GROUP if sweep else RAY_GROUP, color)
         self.obstacles[body] = Obstacle(body, name, tuple(shapes), pose)
         self._obstacle_bodies.append(body)
