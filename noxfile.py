@@ -1,4 +1,4 @@
-"""Sessions: ``nox -s tests`` (fast default), ``tests_all`` (slow cases too: CI), ``lint``
+"""Sessions: ``nox -s tests`` (fast default), ``tests_slow`` (the slow cases; CI runs both), ``lint``
 (ruff, mypy --strict on sfx/objects and sfx/collision), ``frames``, ``reproduce``,
 ``bench``, ``notebooks``."""
 
@@ -20,10 +20,10 @@ def tests(session: nox.Session) -> None:
 
 
 @nox.session(python=PYTHON)
-def tests_all(session: nox.Session) -> None:
-    """Every test, the slow ones (marked ``slow``) included: what CI runs."""
+def tests_slow(session: nox.Session) -> None:
+    """The slow cases only (marked ``slow``); CI runs them after ``tests``."""
     session.install("-e", ".[test]")
-    session.run("pytest", *session.posargs)
+    session.run("pytest", "-m", "slow", *session.posargs)
 
 
 @nox.session(python=PYTHON)
