@@ -1,0 +1,751 @@
+"""Simulated perturbation trials of the physical experiment (appendix, "Details of Real
+World Experiments"), on pybullet's Franka Panda.
+
+The protocol (paper appendix): a 7-joint arm holds the bowl at
+``beta_init = [0, -pi/4, 0, -3pi/4, 0, pi/2, pi/4]`` (rad). At perturbation level ``tau``
+it moves through ``configs_per_level`` = 10 consecutive configurations whose joints 2, 3,
+5, 6, 7 are drawn uniformly in ``[beta_init - pi tau / 4, beta_init + pi tau / 4]``
+(joints 1 and 4 stay at ``beta_init``); ``tau`` starts at 0 and rises by ``tau_step`` =
+0.03 until the object leaves the bowl. ``tau_sim`` of a trial is the level at which it
+left; a trial that is still in the bowl after level ``tau_max`` is *censored* (reported
+as such, not as a number).
+
+The simulation (one fresh pybullet client per trial, DIRECT mode, so that a trial depends
+only on the config and its index):
+
+* **arm**: ``pybullet_data/franka_panda/panda.urdf`` with its joint limits and efforts,
+  fixed base at the world origin, no self-collision; fingers held open to
+  ``finger_opening`` (the handle's top blocks are 60 mm wide). The drawn configurations
+  are clipped to the URDF's joint limits (first reached for joint 2 above tau = 1.33).
+* **motion**: each configuration is reached along a straight line in joint space with a
+  synchronised trapezoidal speed profile, every joint within ``joint_speed_limit`` (rad/s)
+  and ``joint_accel_limit`` (rad/s^2); the reference position and velocity are sent every
+  step to pybullet's position motors (gains ``position_gain``, ``velocity_gain``, torques
+  up to the URDF efforts); then the arm dwells ``dwell_s`` at the configuration.
+* **mount** (:func:`mount_pose`): the gripper holds the handle's top block. The hand's
+  frame origin (``panda_hand``, its flange face) sits on the bowl axis at the top of the
+  facts' gripper box (``z_top`` = 0.208 / 0.209 / 0.211 m above the bowl's bottom for
+  S / M / L), the hand's approach axis ``z`` points down the bowl axis (bowl ``z`` = -hand
+  ``z``) and the fingers close along the bowl's ``x`` (bowl ``x`` = hand ``y``, bowl ``y``
+  = hand ``x``), so the fingertips (hand z 0.058 .. 0.11) hold the blocks at bowl z
+  0.10 .. 0.15. At ``beta_init`` the hand points straight down and the bowl is level
+  (tested: its axis within 1e-5 deg of vertical). The bowl is a rigid body driven by the
+  hand at every step (:class:`ArmBowl`); the gripper box itself is left out of it (the
+  Panda's hand is there).
+* **object**: placed at the authors' start pose (bowl frame, mapped to the world through
+  the bowl's pose at ``beta_init``), freed by the least lift along the bowl axis if it
+  penetrates (or pushes along the contact normals; at most ``sim.lift_max``), left to settle for ``settle_s`` with the arm holding still,
+  then the protocol.
+* **escape** (:func:`outside`): the object's centre of mass, in the bowl frame, lies
+  outside the cylinder ``r <= escape_radius`` (default: the shell's widest outer radius,
+  0.0750 / 0.0813 / 0.0864 m) or below the bowl's bottom plane ``z < 0``. It is checked
+  after every simulation step.
+* **seeds**: trial ``k`` draws its configurations from
+  ``numpy.random.default_rng([seed, k])``: trial ``k`` is the same in any trial set with
+  the same seed, whatever the object (common random numbers across the 16 points).
+
+:class:`PerturbationResult` holds one trial set (one object in one bowl): per-trial
+``tau`` and censoring, their mean and standard deviation, wall and simulated time, steps
+and the config, as self-contained JSON keyed by the config (:meth:`PerturbationConfig.key`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import asdict, dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from sfx.bowls import facts as _facts
+from sfx.bowls.dynamics import (
+    SimConfig,
+    _check_number,
+    _World,
+    bowl_body,
+    bowl_model,
+    check_point,
+    object_model,
+)
+from sfx.bowls.geometry import handle_boxes
+from sfx.errors import InvalidConfig, InvalidData
+from sfx.geometry import Pose
+
+__all__ = [
+    "BETA_INIT",
+    "MOUNT_ROTATION",
+    "PANDA_URDF",
+    "ArmBowl",
+    "PerturbationConfig",
+    "PerturbationResult",
+    "TrialResult",
+    "load_config",
+    "mount_pose",
+    "outside",
+    "run_study",
+    "run_trial",
+    "run_trials",
+]
+
+log = logging.getLogger(__name__)
+
+BETA_INIT = (0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4)
+"""rad, the arm's initial configuration (paper appendix)."""
+RATED_ACCEL = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
+"""rad/s^2, the Panda's rated joint accelerations (Franka datasheet); the rated speeds
+come from the URDF's ``<limit velocity>`` (2.175 rad/s joints 1-4, 2.61 rad/s 5-7)."""
+MOUNT_ROTATION = ((0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0))
+"""The bowl's axes in the hand frame (matrix whose columns are bowl x, y, z)."""
+
+
+def _panda_urdf() -> Path:
+    import pybullet_data
+
+    return Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
+
+
+PANDA_URDF = _panda_urdf()
+"""pybullet's Franka Panda (``pybullet_data/franka_panda/panda.urdf``)."""
+
+
+@cache
+def panda_limits() -> dict[str, np.ndarray]:
+    """The arm joints' ``lower``, ``upper`` (rad), ``velocity`` (rad/s) and ``effort``
+    (N m) limits, read from :data:`PANDA_URDF`."""
+    root = ET.parse(PANDA_URDF).getroot()
+    rows = []
+    for k in range(1, 8):
+        lim = root.find(f"joint[@name='panda_joint{k}']/limit")
+        rows.append([float(lim.get(a)) for a in ("lower", "upper", "velocity", "effort")])
+    a = np.array(rows)
+    return {"lower": a[:, 0], "upper": a[:, 1], "velocity": a[:, 2], "effort": a[:, 3]}
+
+
+def _scaled(values: tuple[float, ...] | np.ndarray, f: float) -> list[float]:
+    return [round(f * float(v), 6) for v in values]
+
+
+# ----------------------------------------------------------------------------- config
+
+
+@dataclass
+class PerturbationConfig:
+    """One trial set's protocol and physics (schema of ``conf/perturbation/*.yaml``).
+
+    Validated at construction: a bad value raises :class:`sfx.errors.InvalidConfig`
+    naming the field, the value and what is valid.
+    """
+
+    name: str = "default"
+    """Profile name (not part of :meth:`key`)."""
+    trials: int = 8
+    """-, trials per object and bowl (not part of :meth:`key`: trial k is the same in
+    any trial set, so a longer set extends a shorter one)."""
+    seed: int = 0
+    """-, trial k draws from ``numpy.random.default_rng([seed, k])``."""
+    beta_init: list[float] = field(default_factory=lambda: list(BETA_INIT))
+    """rad, the arm's initial configuration (the bowl is level there)."""
+    perturbed_joints: list[int] = field(default_factory=lambda: [2, 3, 5, 6, 7])
+    """Joints (1-based) drawn at each configuration; the others stay at ``beta_init``."""
+    configs_per_level: int = 10
+    """-, configurations reached one after the other at each level."""
+    tau_step: float = 0.03
+    """-, level increment (the levels are 0, tau_step, 2 tau_step, ...)."""
+    tau_max: float = 1.5
+    """-, last level; a trial still in the bowl after it is censored."""
+    joint_speed_limit: list[float] = field(
+        default_factory=lambda: _scaled(panda_limits()["velocity"], 0.3))
+    """rad/s per joint, the speed limit of the motions (default 0.3 x the rated speeds)."""
+    joint_accel_limit: list[float] = field(default_factory=lambda: _scaled(RATED_ACCEL, 0.3))
+    """rad/s^2 per joint, the acceleration limit (default 0.3 x the rated values)."""
+    dwell_s: float = 0.3
+    """s, the arm holds each configuration this long after reaching it."""
+    settle_s: float = 1.0
+    """s, the object settles at ``beta_init`` before the first level."""
+    position_gain: float = 0.2
+    """-, pybullet position-motor gain (fraction of the position error closed per step)."""
+    velocity_gain: float = 1.0
+    """-, pybullet position-motor velocity gain."""
+    finger_opening: float = 0.03
+    """m, each finger's opening (joint position), 0 .. 0.04."""
+
+    escape_radius: float | None = None
+    """m, escape when the centre of mass is farther from the bowl axis (null: the
+    shell's widest outer radius)."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    """Physics (time step, contact coefficients, settling thresholds, shell pieces)."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.sim, dict):
+            self.sim = SimConfig(**self.sim)
+        lim = panda_limits()
+        for name, low in (("trials", 1), ("seed", 0), ("configs_per_level", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise InvalidConfig(name, v, f"an integer >= {low}")
+        beta = self._vector("beta_init", self.beta_init, "a configuration (rad)")
+        for k in range(7):
+            if not lim["lower"][k] <= beta[k] <= lim["upper"][k]:
+                raise InvalidConfig(f"beta_init[{k}]", float(beta[k]),
+                                    f"within joint {k + 1}'s limits [{lim['lower'][k]}, "
+                                    f"{lim['upper'][k]}] rad")
+        pj = list(self.perturbed_joints)
+        if (not pj or len(set(pj)) != len(pj)
+                or any(isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= 7 for j in pj)):
+            raise InvalidConfig("perturbed_joints", self.perturbed_joints,
+                                "distinct joint numbers in 1..7")
+        _check_number("tau_step", self.tau_step, "a finite number > 0", low=0.0, strict=True)
+        _check_number("tau_max", self.tau_max, f"a finite number >= tau_step = {self.tau_step}",
+                      low=self.tau_step)
+        rated = lim["velocity"]
+        speed = self._vector("joint_speed_limit", self.joint_speed_limit, "speeds (rad/s)")
+        accel = self._vector("joint_accel_limit", self.joint_accel_limit,
+                             "accelerations (rad/s^2)")
+        for k in range(7):
+            if not 0.0 < speed[k] <= rated[k]:
+                raise InvalidConfig(f"joint_speed_limit[{k}]", float(speed[k]),
+                                    f"a speed in (0, {rated[k]}] rad/s (joint {k + 1}'s rated "
+                                    "speed)")
+            if not 0.0 < accel[k] <= RATED_ACCEL[k]:
+                raise InvalidConfig(f"joint_accel_limit[{k}]", float(accel[k]),
+                                    f"an acceleration in (0, {RATED_ACCEL[k]}] rad/s^2 "
+                                    f"(joint {k + 1}'s rated acceleration)")
+        for name in ("dwell_s", "settle_s"):
+            _check_number(name, getattr(self, name), "a finite number >= 0 (s)", low=0.0)
+        _check_number("position_gain", self.position_gain, "a number in (0, 1]", low=0.0,
+                      high=1.0, strict=True)
+        _check_number("velocity_gain", self.velocity_gain, "a number in [0, 2]", low=0.0,
+                      high=2.0)
+        _check_number("finger_opening", self.finger_opening, "an opening in [0, 0.04] m",
+                      low=0.0, high=0.04)
+        if self.escape_radius is not None:
+            _check_number("escape_radius", self.escape_radius, "null or a radius > 0 (m)",
+                          low=0.0, strict=True)
+
+    @staticmethod
+    def _vector(name: str, value: Any, what: str) -> np.ndarray:
+        try:
+            a = np.asarray(list(value), float)
+        except (TypeError, ValueError):
+            raise InvalidConfig(name, value, f"7 {what}, one per joint") from None
+        if a.shape != (7,) or not np.all(np.isfinite(a)):
+            raise InvalidConfig(name, value, f"7 finite {what}, one per joint")
+        return a
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def key(self, obj: str, bowl: str) -> str:
+        """Store key of a trial set: a hash of the object, the bowl and every field but
+        ``name`` and ``trials``."""
+        d = self.to_dict()
+        d.pop("name")
+        d.pop("trials")
+        text = json.dumps({"obj": obj, "bowl": bowl, "config": d}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _register() -> None:
+    from hydra.core.config_store import ConfigStore
+
+    ConfigStore.instance().store(group="perturbation", name="perturbation_schema",
+                                 node=PerturbationConfig)
+
+
+_register()
+
+
+def load_config(name: str = "default", overrides: list[str] | tuple[str, ...] = (),
+                conf_dir: str | Path | None = None) -> PerturbationConfig:
+    """Compose ``conf/perturbation/<name>.yaml`` with Hydra overrides (``trials=2``,
+    ``sim.time_step=0.005``) into a validated :class:`PerturbationConfig`."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    root = Path(conf_dir) if conf_dir is not None else Path(__file__).resolve().parents[2] / "conf"
+    names = sorted(p.stem for p in (root / "perturbation").glob("*.yaml"))
+    if name not in names:
+        from sfx.errors import UnknownName
+
+        raise UnknownName("perturbation profile", name, names)
+    with initialize_config_dir(version_base="1.3", config_dir=str(root)):
+        dcfg = compose(config_name=f"perturbation/{name}",
+                       overrides=[f"perturbation.{o}" for o in overrides])
+    return OmegaConf.to_object(dcfg.perturbation)  # type: ignore[return-value]
+
+
+# ----------------------------------------------------------------------------- geometry
+
+
+def mount_pose(bowl: str) -> Pose:
+    """The bowl frame in the ``panda_hand`` frame: the hand's origin on the bowl axis at
+    the top of the gripper box (``z_top``), bowl axes :data:`MOUNT_ROTATION`."""
+    top = handle_boxes(_facts.load().bowls[bowl])[-1]
+    z_top = top.pose.pos[2] + top.half_extents[2]
+    rot = Rotation.from_matrix(np.array(MOUNT_ROTATION))
+    # hand origin = bowl origin + R (0, 0, z_top)  ->  bowl origin = -R (0, 0, z_top)
+    pos = -rot.apply([0.0, 0.0, z_top])
+    return Pose(tuple(pos), tuple(rot.as_quat()))
+
+
+def escape_radius(bowl: str, cfg: PerturbationConfig) -> float:
+    """m, the escape cylinder's radius for ``bowl``."""
+    return cfg.escape_radius if cfg.escape_radius is not None else _facts.load().bowls[bowl].widest[0]
+
+
+def to_bowl_frame(bowl_pose7: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """A world point (3,) in the frame of the bowl at world pose ``bowl_pose7``."""
+    return Rotation.from_quat(bowl_pose7[3:]).inv().apply(np.asarray(point) - bowl_pose7[:3])
+
+
+def outside(p_bowl: np.ndarray, radius: float) -> bool:
+    """Escape test in the bowl frame: the point lies outside the cylinder of ``radius``
+    about the axis, or below the bowl's bottom plane ``z = 0``."""
+    return bool(math.hypot(p_bowl[0], p_bowl[1]) > radius or p_bowl[2] < 0.0)
+
+
+# ----------------------------------------------------------------------------- the arm
+
+
+class ArmBowl(_World):
+    """pybullet's Panda with bowl ``bowl`` on its hand, in a private DIRECT client; use as
+    a context manager.
+
+    The arm is ``panda.urdf`` as shipped (a multibody, fixed base at the origin, position
+    motors). The bowl is a rigid body (maximal coordinates: its contacts with the object
+    are solved ~3x faster than those of a multibody link) *driven by the hand*: before
+    every step (:meth:`follow`) its pose is set to the hand's pose times
+    :func:`mount_pose` and its velocity to the hand's at the bowl's centre of mass (the
+    link Jacobian times the joint velocities), so the object's contacts see the bowl's true
+    motion. It is given :data:`DRIVE_MASS` and its weight is cancelled, so that within a
+    step it moves as commanded whatever the object does; the arm does not carry it (the
+    payload, bowl ~0.1-0.2 kg plus object <= 58 g, is far below the Panda's 3 kg). The
+    bowl does not collide with the arm.
+    """
+
+    def __init__(self, bowl: str, cfg: PerturbationConfig) -> None:
+        super().__init__(cfg.sim)
+        self.pcfg = cfg
+        self.name = bowl
+        c = self.client
+        self.robot = self.load(PANDA_URDF, maximal=False, useFixedBase=True)
+        n = c.getNumJoints(self.robot)
+        info = [c.getJointInfo(self.robot, j) for j in range(n)]
+        names = {i[1].decode(): j for j, i in enumerate(info)}
+        self.arm = [names[f"panda_joint{k}"] for k in range(1, 8)]
+        self.fingers = [names["panda_finger_joint1"], names["panda_finger_joint2"]]
+        self.movable = [j for j, i in enumerate(info) if i[2] != pb_fixed()]
+        self.hand = {i[12].decode(): j for j, i in enumerate(info)}["panda_hand"]
+        for link_id in range(-1, n):
+            c.changeDynamics(self.robot, link_id, lateralFriction=1.0, rollingFriction=0.0,
+                             spinningFriction=0.0, restitution=1.0)
+        lim = panda_limits()
+        self.lower, self.upper, self.effort = lim["lower"], lim["upper"], lim["effort"]
+        self.bowl_model = bowl_model(bowl, cfg.sim, gripper=False)
+        self.bowl_com = self.bowl_model.com
+        self.mount = mount_pose(bowl)
+        # the bowl's centre of mass in the hand's link frame (the Jacobian's point)
+        self._com_hand = self.mount.apply(self.bowl_com)
+        self.bowl = bowl_body(c, self.bowl_model, self.dir, mass=DRIVE_MASS)
+        c.changeDynamics(self.bowl, -1, linearDamping=0.0, angularDamping=0.0,
+                         activationState=pb_no_sleep())
+        for link_id in range(-1, n):
+            c.setCollisionFilterPair(self.robot, self.bowl, link_id, -1, 0)
+        self._bowl_pose = np.zeros(7)
+        self.reset(np.asarray(cfg.beta_init, float))
+
+    def reset(self, q: np.ndarray) -> None:
+        """Put the arm at ``q`` (rad) at rest, motors holding it, fingers open, and the
+        bowl on the hand."""
+        c = self.client
+        for j, v in zip(self.arm, q, strict=True):
+            c.resetJointState(self.robot, j, float(v), 0.0)
+        for j in self.fingers:
+            c.resetJointState(self.robot, j, self.pcfg.finger_opening, 0.0)
+        c.setJointMotorControlArray(self.robot, self.fingers, pb_position(),
+                                    targetPositions=[self.pcfg.finger_opening] * 2,
+                                    forces=[20.0, 20.0])
+        self.command(q, np.zeros(7))
+        self.follow()
+
+    def follow(self) -> None:
+        """Set the bowl's pose and velocity from the hand's, and cancel its weight for
+        the next step."""
+        c = self.client
+        states = c.getJointStates(self.robot, self.movable)
+        q = [s[0] for s in states]
+        qd = [s[1] for s in states]
+        s = c.getLinkState(self.robot, self.hand, computeForwardKinematics=True)
+        p, o = c.multiplyTransforms(s[4], s[5], self.mount.pos, self.mount.quat)
+        self._bowl_pose = np.r_[p, o]
+        com = np.asarray(s[4]) + Rotation.from_quat(s[5]).apply(self._com_hand)
+        jt, jr = c.calculateJacobian(self.robot, self.hand, self._com_hand.tolist(), q, qd,
+                                     [0.0] * len(q))
+        c.resetBasePositionAndOrientation(self.bowl, com.tolist(), o)
+        c.resetBaseVelocity(self.bowl, (np.asarray(jt) @ qd).tolist(), (np.asarray(jr) @ qd).tolist())
+        c.applyExternalForce(self.bowl, -1, [0.0, 0.0, DRIVE_MASS * self.cfg.gravity],
+                             com.tolist(), pb_world_frame())
+
+    def step(self) -> None:
+        """One simulation step, the bowl driven by the hand."""
+        self.client.stepSimulation()
+        self.steps += 1
+        self.follow()
+
+    def command(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """Position-motor targets: joint positions (rad) and velocities (rad/s)."""
+        cfg = self.pcfg
+        self.client.setJointMotorControlArray(
+            self.robot, self.arm, pb_position(), targetPositions=q.tolist(),
+            targetVelocities=qd.tolist(), positionGains=[cfg.position_gain] * 7,
+            velocityGains=[cfg.velocity_gain] * 7, forces=self.effort.tolist())
+
+    def joints(self) -> np.ndarray:
+        """The arm's joint positions (rad)."""
+        return np.array([s[0] for s in self.client.getJointStates(self.robot, self.arm)])
+
+    def bowl_pose(self) -> np.ndarray:
+        """World pose ``[x, y, z, qx, qy, qz, qw]`` of the bowl frame (on the hand, as set
+        by the last :meth:`follow`)."""
+        return self._bowl_pose.copy()
+
+    def hand_pose(self) -> np.ndarray:
+        """World pose of the ``panda_hand`` link frame."""
+        s = self.client.getLinkState(self.robot, self.hand, computeForwardKinematics=True)
+        return np.r_[s[4], s[5]]
+
+
+DRIVE_MASS = 1000.0
+"""kg, the bowl's mass in the simulation: the object's contacts do not move it within a step."""
+
+
+def pb_fixed() -> int:
+    from sfx.world import pb
+
+    return pb.JOINT_FIXED
+
+
+def pb_no_sleep() -> int:
+    from sfx.world import pb
+
+    return pb.ACTIVATION_STATE_DISABLE_SLEEPING
+
+
+def pb_world_frame() -> int:
+    from sfx.world import pb
+
+    return pb.WORLD_FRAME
+
+
+def pb_position() -> int:
+    from sfx.world import pb
+
+    return pb.POSITION_CONTROL
+
+
+def trapezoid(delta: np.ndarray, speed: np.ndarray, accel: np.ndarray) -> tuple[float, float, float]:
+    """Synchronised straight-line move by ``delta`` (rad): the normalised profile's peak
+    rate ``V`` (1/s) and acceleration ``A`` (1/s^2), every joint within its limits
+    (``|delta_k| V <= speed_k``, ``|delta_k| A <= accel_k``), and its duration ``T`` (s)."""
+    d = np.abs(delta)
+    if not np.any(d > 0.0):
+        return math.inf, math.inf, 0.0
+    v = float(np.min(speed[d > 0] / d[d > 0]))
+    a = float(np.min(accel[d > 0] / d[d > 0]))
+    if v * v / a >= 1.0:  # triangular: the peak rate is never reached
+        v = math.sqrt(a)
+        return v, a, 2.0 / v
+    return v, a, 1.0 / v + v / a
+
+
+def profile(t: float, v: float, a: float, duration: float) -> tuple[float, float]:
+    """Normalised position ``s`` (0 .. 1) and rate ``ds/dt`` (1/s) at time ``t`` (s)."""
+    if t >= duration:
+        return 1.0, 0.0
+    ta = v / a
+    if t < ta:
+        return 0.5 * a * t * t, a * t
+    if t > duration - ta:
+        r = duration - t
+        return 1.0 - 0.5 * a * r * r, a * r
+    return 0.5 * a * ta * ta + v * (t - ta), v
+
+
+# ----------------------------------------------------------------------------- trials
+
+
+@dataclass
+class TrialResult:
+    """One trial.
+
+    Attributes
+    ----------
+    trial : index k; ``seed`` the generator's entropy ``[config seed, k]``.
+    tau : the level at which the object escaped (None: censored, still in after
+        ``tau_max``); ``censored`` says which.
+    level, config : the level index and the configuration (0-based, -1: while settling or
+        moving to the first) during which it escaped.
+    escape_time_s : simulated time from the protocol's start to the escape (s).
+    sim_time_s, steps : simulated time (s) and steps of the whole trial (settling included).
+    wall_s, cpu_s : wall and CPU time (s) of the trial; ``sim_to_real`` =
+        sim_time_s / wall_s.
+    clipped : drawn joint values clipped to the Panda's limits.
+    settle_moved : m, how far the object's centre of mass moved in the bowl frame while
+        settling at ``beta_init``; ``lift`` (m) the length of the translation that freed
+        its start pose.
+    max_tracking_error : rad, the largest joint deviation from the reference (sampled
+        every 24 steps during the motions).
+    end_com : the object's centre of mass in the bowl frame when the trial ended (m).
+    """
+
+    trial: int
+    seed: list[int]
+    tau: float | None
+    censored: bool
+    level: int
+    config: int
+    escape_time_s: float | None
+    sim_time_s: float
+    steps: int
+    wall_s: float
+    cpu_s: float
+    clipped: int
+    settle_moved: float | None
+    lift: float
+    max_tracking_error: float
+    end_com: list[float]
+
+    @property
+    def sim_to_real(self) -> float:
+        return self.sim_time_s / self.wall_s if self.wall_s > 0 else math.inf
+
+
+def run_trial(obj: str, bowl: str, cfg: PerturbationConfig, k: int) -> TrialResult:
+    """Trial ``k`` of object ``obj`` in bowl ``bowl`` (see the module docstring)."""
+    check_point(obj, bowl)
+    t0, c0 = time.perf_counter(), time.process_time()
+    rng = np.random.default_rng([cfg.seed, k])
+    dt = cfg.sim.time_step
+    beta = np.asarray(cfg.beta_init, float)
+    idx = np.asarray(cfg.perturbed_joints, int) - 1
+    speed = np.asarray(cfg.joint_speed_limit, float)
+    accel = np.asarray(cfg.joint_accel_limit, float)
+    radius = escape_radius(bowl, cfg)
+    start = _facts.load().poses[(obj, bowl)].pose7()
+    with ArmBowl(bowl, cfg) as w:
+        w.reset(beta)
+        bp = w.bowl_pose()
+        rb = Rotation.from_quat(bp[3:])
+        world = np.r_[bp[:3] + rb.apply(start[:3]), (rb * Rotation.from_quat(start[3:])).as_quat()]
+        w.add_object(object_model(obj), world)
+        lift = float(np.linalg.norm(w.free(w.bowl, world, rb.apply([0.0, 0.0, 1.0]),
+                                           f"the start pose of {obj} in bowl {bowl}")))
+        c = w.client
+        state: dict[str, Any] = {"steps": 0, "err": 0.0}
+
+        def step() -> bool:
+            """One step; True when the object has escaped."""
+            w.step()
+            state["steps"] += 1
+            p = np.asarray(c.getBasePositionAndOrientation(w.object)[0])
+            if not np.all(np.isfinite(p)):
+                raise RuntimeError(f"pybullet diverged in trial {k} of {obj} in bowl {bowl} "
+                                   f"after {state['steps']} steps")
+            return outside(to_bowl_frame(w.bowl_pose(), p), radius)
+
+        def result(tau: float | None, level: int, conf: int, t_esc: float | None,
+                   clipped: int, moved: float | None) -> TrialResult:
+            end = to_bowl_frame(w.bowl_pose(), w.object_pose()[:3])
+            return TrialResult(k, [cfg.seed, k], tau, tau is None, level, conf, t_esc,
+                               state["steps"] * dt, state["steps"], time.perf_counter() - t0,
+                               time.process_time() - c0, clipped, moved, lift, state["err"],
+                               end.tolist())
+
+        p0 = to_bowl_frame(w.bowl_pose(), w.object_pose()[:3])
+        for _ in range(round(cfg.settle_s / dt)):
+            if step():
+                return result(0.0, 0, -1, 0.0, 0, None)
+        moved = float(np.linalg.norm(to_bowl_frame(w.bowl_pose(), w.object_pose()[:3]) - p0))
+        t_protocol = state["steps"]
+        q = beta.copy()
+        clipped = 0
+        n_levels = int(math.floor(cfg.tau_max / cfg.tau_step + 1e-9)) + 1
+        for level in range(n_levels):
+            tau = round(level * cfg.tau_step, 12)
+            amp = math.pi * tau / 4.0
+            draws = rng.uniform(-1.0, 1.0, size=(cfg.configs_per_level, len(idx))) * amp
+            for conf in range(cfg.configs_per_level):
+                target = beta.copy()
+                target[idx] += draws[conf]
+                clipped += int(np.sum(target < w.lower) + np.sum(target > w.upper))
+                target = np.minimum(np.maximum(target, w.lower), w.upper)
+                delta = target - q
+                v, a, duration = trapezoid(delta, speed, accel)
+                n_move = math.ceil(duration / dt - 1e-9)
+                for i in range(1, n_move + round(cfg.dwell_s / dt) + 1):
+                    if i <= n_move + 1:
+                        s, sd = profile(i * dt, v, a, duration)
+                        w.command(q + s * delta, sd * delta)
+                    if step():
+                        t_esc = (state["steps"] - t_protocol) * dt
+                        return result(tau, level, conf, t_esc, clipped, moved)
+                    if i % 24 == 0:
+                        s, _ = profile(i * dt, v, a, duration)
+                        state["err"] = max(state["err"], float(np.max(np.abs(
+                            w.joints() - (q + s * delta)))))
+
+                q = target
+        return result(None, n_levels - 1, cfg.configs_per_level - 1, None, clipped, moved)
+
+
+def _stats(taus: list[float]) -> tuple[float | None, float | None]:
+    if not taus:
+        return None, None
+    a = np.asarray(taus)
+    return float(a.mean()), (float(a.std(ddof=1)) if len(a) > 1 else None)
+
+
+@dataclass
+class PerturbationResult:
+    """A trial set: one object in one bowl (see the module docstring).
+
+    ``mean`` and ``std`` (sample, ddof = 1) are over the uncensored trials; ``n_censored``
+    counts the others. ``wall_s``, ``sim_time_s``, ``steps`` sum over the trials.
+    """
+
+    obj: str
+    bowl: str
+    config: PerturbationConfig
+    trials: list[TrialResult]
+
+    @property
+    def taus(self) -> list[float | None]:
+        return [t.tau for t in self.trials]
+
+    @property
+    def mean(self) -> float | None:
+        return _stats([t.tau for t in self.trials if t.tau is not None])[0]
+
+    @property
+    def std(self) -> float | None:
+        return _stats([t.tau for t in self.trials if t.tau is not None])[1]
+
+    @property
+    def n_censored(self) -> int:
+        return sum(t.censored for t in self.trials)
+
+    @property
+    def wall_s(self) -> float:
+        return float(sum(t.wall_s for t in self.trials))
+
+    @property
+    def sim_time_s(self) -> float:
+        return float(sum(t.sim_time_s for t in self.trials))
+
+    @property
+    def steps(self) -> int:
+        return int(sum(t.steps for t in self.trials))
+
+    @property
+    def key(self) -> str:
+        return self.config.key(self.obj, self.bowl)
+
+    def summary(self) -> dict:
+        """The numbers of a report row."""
+        return {"obj": self.obj, "bowl": self.bowl, "n_trials": len(self.trials),
+                "tau_mean": self.mean, "tau_std": self.std, "n_censored": self.n_censored,
+                "wall_s": self.wall_s, "cpu_s": float(sum(t.cpu_s for t in self.trials)),
+                "sim_time_s": self.sim_time_s, "steps": self.steps,
+                "sim_to_real": self.sim_time_s / self.wall_s if self.wall_s > 0 else None}
+
+    def to_json(self) -> str:
+        d = {"kind": "sfx.perturbation", "version": 1, "key": self.key, "obj": self.obj,
+             "bowl": self.bowl, "config": self.config.to_dict(),
+             "trials": [asdict(t) for t in self.trials], "summary": self.summary()}
+        return json.dumps(d, indent=1, allow_nan=False, default=_jsonable)
+
+    @classmethod
+    def from_json(cls, text: str) -> PerturbationResult:
+        try:
+            d = json.loads(text)
+            if d.get("kind") != "sfx.perturbation":
+                raise KeyError("kind")
+            res = cls(d["obj"], d["bowl"], PerturbationConfig(**d["config"]),
+                      [TrialResult(**t) for t in d["trials"]])
+        except (KeyError, TypeError, json.JSONDecodeError) as err:
+            raise InvalidData("<perturbation json>", str(err), "-", text[:80],
+                              "the JSON of PerturbationResult.to_json") from None
+        if res.key != d["key"]:
+            raise InvalidData("<perturbation json>", "key", "-", d["key"],
+                              f"the config's key {res.key}")
+        return res
+
+
+def _jsonable(x: object) -> object:
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"not JSON serialisable: {x!r}")
+
+
+def run_trials(obj: str, bowl: str, cfg: PerturbationConfig,
+               previous: PerturbationResult | None = None, n_jobs: int = 1) -> PerturbationResult:
+    """Trials ``0 .. cfg.trials - 1`` of object ``obj`` in bowl ``bowl``.
+
+    ``previous`` (a result with the same :meth:`PerturbationConfig.key`) resumes: its
+    trials are kept and only the missing ones run. ``n_jobs`` > 1 runs trials in parallel
+    processes (joblib); the results do not depend on it.
+    """
+    check_point(obj, bowl)
+    done: dict[int, TrialResult] = {}
+    if previous is not None:
+        if previous.key != cfg.key(obj, bowl):
+            raise InvalidConfig("previous", previous.key,
+                                f"a result of the same config (key {cfg.key(obj, bowl)})")
+        done = {t.trial: t for t in previous.trials if t.trial < cfg.trials}
+    todo = [k for k in range(cfg.trials) if k not in done]
+    for t in _map([(obj, bowl, cfg, k) for k in todo], n_jobs):
+        done[t.trial] = t
+    res = PerturbationResult(obj, bowl, cfg, [done[k] for k in range(cfg.trials)])
+    log.info("%s in %s: tau %s (censored %d) in %.1f s wall", obj, bowl, res.taus,
+             res.n_censored, res.wall_s)
+    return res
+
+
+def _one(args: tuple) -> TrialResult:
+    return run_trial(*args)
+
+
+def _map(jobs: list[tuple], n_jobs: int) -> list[TrialResult]:
+    if n_jobs == 1 or len(jobs) <= 1:
+        return [_one(j) for j in jobs]
+    from joblib import Parallel, delayed
+
+    return list(Parallel(n_jobs=n_jobs)(delayed(_one)(j) for j in jobs))
+
+
+def study_points() -> list[tuple[str, str]]:
+    """The 16 (object, bowl) points: the objects in S, M, L, then the tori in S."""
+    return [(o, b) for o in _facts.OBJECTS for b in _facts.BOWLS] + [(t, "S") for t in _facts.TORI]
+
+
+def run_study(cfg: PerturbationConfig, points: list[tuple[str, str]] | None = None,
+              n_jobs: int = 1) -> dict[tuple[str, str], PerturbationResult]:
+    """Every trial of every point (default :func:`study_points`), trials spread over
+    ``n_jobs`` processes."""
+    points = study_points() if points is None else points
+    for o, b in points:
+        check_point(o, b)
+    jobs = [(o, b, cfg, k) for o, b in points for k in range(cfg.trials)]
+    out = _map(jobs, n_jobs)
+    res = {}
+    for i, (o, b) in enumerate(points):
+        res[(o, b)] = PerturbationResult(o, b, cfg, out[i * cfg.trials:(i + 1) * cfg.trials])
+    return res
