@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
+from scipy.spatial.transform import Rotation
 
 from sfx.bowls import dynamics as D
 from sfx.bowls import facts
@@ -257,7 +258,15 @@ def test_unknown_names():
 @pytest.mark.slow
 def test_settled_frames_of_all_points():
     """Every start pose settles within the time cap, near where it started."""
-    for obj, bowl in sorted(D.NAMES):
-        _, rec = D.settle(obj, bowl, None, FAST)
+    frames = D.settle_all(FAST)
+    assert set(frames) == D.NAMES
+    for (obj, bowl), (rest, rec) in frames.items():
         assert rec.settled, (obj, bowl)
-        assert rec.moved < 0.01, (obj, bowl)
+        assert rec.moved < 0.005, (obj, bowl)
+        assert np.linalg.norm(rest[3:]) == pytest.approx(1.0)
+        if obj.startswith("torus"):  # the plate stays through the hole
+            t = facts.load().tori[obj]
+            centre = rest[:3] + Rotation.from_quat(rest[3:]).apply(
+                -D.cut_torus_mass(t.centre_radius, t.tube_radius, t.cut_deg,
+                                  t.gap_azimuth_deg)[1])
+            assert math.hypot(centre[0], centre[1]) < 0.002

@@ -1,7 +1,8 @@
-# The paper's protocol at pybullet's default physics: 8 trials per point (as the paper).
-# Measured (2-core machine, shared): see quick.yaml; at 1/240 s, 50 solver iterations and
-# the friction cone a trial costs ~2x the quick one in CPU (ball ~5 s, banana and tori
-# ~85 s CPU for 400 s simulated): 16 points x 8 trials ~ 2.5 h CPU, ~1.3 h on 2 cores.
+# The paper's protocol at pybullet's default physics (1/240 s, 50 solver iterations,
+# friction cone, 48 sectors, 0.05 mm): 8 trials per point, as the paper.
+# Measured, trial 0 in bowl S (CPU s / simulated s; shared 2-core machine): ball 8.8 / 138,
+# tape roll 31 / 253, banana 159 / 394, torus 45 300 / 700 (2.3-16 s simulated per CPU s).
+# Estimate for 16 points x 8 trials: ~3.2 h CPU, ~1.6 h on 2 idle cores (a cluster job).
 defaults:
   - default
   - _self_

@@ -94,6 +94,7 @@ __all__ = [
     "object_shapes",
     "object_urdf",
     "settle",
+    "settle_all",
     "shell_deviation",
     "shell_pieces",
     "shell_sections",
@@ -1092,3 +1093,10 @@ def settle(obj: str, bowl: str, pose7: np.ndarray | None, cfg: SimConfig) -> tup
     log.info("settled %s in %s: %s after %.2f s, moved %.4f m, turned %.3f rad", obj, bowl,
              "at rest" if ok else "NOT at rest", rec.time_s, rec.moved, rec.turned)
     return rest, rec
+
+
+def settle_all(cfg: SimConfig) -> dict[tuple[str, str], tuple[np.ndarray, SettleRecord]]:
+    """The ``settled`` frame set: every one of the 16 points' start poses settled
+    (:func:`settle`), objects in S, M, L, then the tori in S."""
+    points = [(o, b) for o in _facts.OBJECTS for b in _facts.BOWLS] + [(t, "S") for t in _facts.TORI]
+    return {(o, b): settle(o, b, None, cfg) for o, b in points}

@@ -491,8 +491,8 @@ class TrialResult:
     trial : index k; ``seed`` the generator's entropy ``[config seed, k]``.
     tau : the level at which the object escaped (None: censored, still in after
         ``tau_max``); ``censored`` says which.
-    level, config : the level index and the configuration (0-based, -1: while settling or
-        moving to the first) during which it escaped.
+    level, config : the level index and the configuration (0-based; config -1: while
+        settling) during which it escaped, or the last ones reached if censored.
     escape_time_s : simulated time from the protocol's start to the escape (s).
     sim_time_s, steps : simulated time (s) and steps of the whole trial (settling included).
     wall_s, cpu_s : wall and CPU time (s) of the trial; ``sim_to_real`` =
