@@ -180,11 +180,11 @@ class SimConfig:
         nonneg = ("friction", "rolling_friction", "spinning_friction", "linear_damping",
                   "angular_damping", "lift_max", "clearance", "profile_tol")
         for name in positive:
-            _check_number(f"sim.{name}", getattr(self, name), "a finite number > 0", low=0.0,
+            check_number(f"sim.{name}", getattr(self, name), "a finite number > 0", low=0.0,
                           strict=True)
         for name in nonneg:
-            _check_number(f"sim.{name}", getattr(self, name), "a finite number >= 0", low=0.0)
-        _check_number("sim.restitution", self.restitution, "a number in [0, 1]", low=0.0, high=1.0)
+            check_number(f"sim.{name}", getattr(self, name), "a finite number >= 0", low=0.0)
+        check_number("sim.restitution", self.restitution, "a number in [0, 1]", low=0.0, high=1.0)
         if self.time_step > 0.02:
             raise InvalidConfig("sim.time_step", self.time_step, "a step in (0, 0.02] s")
         for name, low in (("solver_iterations", 1), ("n_azimuth", 8)):
@@ -196,7 +196,7 @@ class SimConfig:
                                 f"at most sim.settle_max_s = {self.settle_max_s} s")
 
 
-def _check_number(name: str, value: object, valid: str, low: float | None = None,
+def check_number(name: str, value: object, valid: str, low: float | None = None,
                   high: float | None = None, strict: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InvalidConfig(name, value, valid)
@@ -876,7 +876,7 @@ URDF_FLAGS = pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER
 """Inertias as written (not pybullet's box estimates); cylinders exact, not tessellated."""
 
 
-class _World:
+class SimWorld:
     """A private pybullet client (DIRECT) with a temporary folder for generated files."""
 
     def __init__(self, cfg: SimConfig) -> None:
@@ -1005,7 +1005,7 @@ class _World:
         return move
 
 
-class StaticBowl(_World):
+class StaticBowl(SimWorld):
     """A static bowl at the world origin (identity pose) and, once added, an object."""
 
     def __init__(self, bowl: str, cfg: SimConfig, gripper: bool = True) -> None:
@@ -1044,7 +1044,7 @@ class SettleRecord:
     time_s : simulated time to rest or to the cap (s); ``steps`` the steps taken.
     settled : whether speed and spin stayed under the thresholds for ``settle_hold_s``.
     lift : m, length of the translation that freed the start pose (0 if it was free;
-        see :meth:`_World.free`).
+        see :meth:`SimWorld.free`).
     moved : m, distance of the resting centre of mass from the start pose's.
     turned : rad, rotation angle from the start orientation to the resting one.
     start, rest : the start and resting poses ``[x, y, z, qx, qy, qz, qw]`` (bowl frame).

@@ -68,8 +68,8 @@ from scipy.spatial.transform import Rotation
 from sfx.bowls import facts as _facts
 from sfx.bowls.dynamics import (
     SimConfig,
-    _check_number,
-    _World,
+    check_number,
+    SimWorld,
     bowl_body,
     bowl_model,
     check_point,
@@ -202,8 +202,8 @@ class PerturbationConfig:
                 or any(isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= 7 for j in pj)):
             raise InvalidConfig("perturbed_joints", self.perturbed_joints,
                                 "distinct joint numbers in 1..7")
-        _check_number("tau_step", self.tau_step, "a finite number > 0", low=0.0, strict=True)
-        _check_number("tau_max", self.tau_max, f"a finite number >= tau_step = {self.tau_step}",
+        check_number("tau_step", self.tau_step, "a finite number > 0", low=0.0, strict=True)
+        check_number("tau_max", self.tau_max, f"a finite number >= tau_step = {self.tau_step}",
                       low=self.tau_step)
         rated = lim["velocity"]
         speed = self._vector("joint_speed_limit", self.joint_speed_limit, "speeds (rad/s)")
@@ -219,15 +219,15 @@ class PerturbationConfig:
                                     f"an acceleration in (0, {RATED_ACCEL[k]}] rad/s^2 "
                                     f"(joint {k + 1}'s rated acceleration)")
         for name in ("dwell_s", "settle_s"):
-            _check_number(name, getattr(self, name), "a finite number >= 0 (s)", low=0.0)
-        _check_number("position_gain", self.position_gain, "a number in (0, 1]", low=0.0,
+            check_number(name, getattr(self, name), "a finite number >= 0 (s)", low=0.0)
+        check_number("position_gain", self.position_gain, "a number in (0, 1]", low=0.0,
                       high=1.0, strict=True)
-        _check_number("velocity_gain", self.velocity_gain, "a number in [0, 2]", low=0.0,
+        check_number("velocity_gain", self.velocity_gain, "a number in [0, 2]", low=0.0,
                       high=2.0)
-        _check_number("finger_opening", self.finger_opening, "an opening in [0, 0.04] m",
+        check_number("finger_opening", self.finger_opening, "an opening in [0, 0.04] m",
                       low=0.0, high=0.04)
         if self.escape_radius is not None:
-            _check_number("escape_radius", self.escape_radius, "null or a radius > 0 (m)",
+            check_number("escape_radius", self.escape_radius, "null or a radius > 0 (m)",
                           low=0.0, strict=True)
 
     @staticmethod
@@ -315,7 +315,7 @@ def outside(p_bowl: np.ndarray, radius: float) -> bool:
 # ----------------------------------------------------------------------------- the arm
 
 
-class ArmBowl(_World):
+class ArmBowl(SimWorld):
     """pybullet's Panda with bowl ``bowl`` on its hand, in a private DIRECT client; use as
     a context manager.
 
