@@ -68,10 +68,10 @@ from scipy.spatial.transform import Rotation
 from sfx.bowls import facts as _facts
 from sfx.bowls.dynamics import (
     SimConfig,
-    check_number,
     SimWorld,
     bowl_body,
     bowl_model,
+    check_number,
     check_point,
     object_model,
 )
