@@ -7,30 +7,46 @@ Built from the measured facts (:mod:`sfx.bowls.facts`), in the bowl frame (axis 
   ``(r, z), r >= 0``: the inner surface from the axis to the rim's crest, the crest to
   the outer surface's widest point (the lip's bead), and the outer surface back to the
   axis (:func:`shell_polygon`). Piecewise linear between the measured points (every
-  2-2.5 mm in r): on the bowls' wall (curvature radius >= 50 mm) a chord deviates from
-  the smooth surface by < 0.02 mm. Bowls S and L come from the printed models, M from the
+  2-2.5 mm in r): the built surface passes through the table (to 3 um, probed through the
+  collision test); midway between points it lies off a smooth (PCHIP) profile through the
+  table by < 0.15 mm vertically below r = 70 mm and by up to 0.28 mm along the normal
+  (0.45 mm vertically) where the wall turns over into bowl L's lip
+  (``tests/test_sdf.py``). Bowls S and L come from the printed models, M from the
   simulation mesh's azimuth mean (no printed model of it exists);
 * the **handle**: a 10 x 20 mm plate standing on the inner floor at the axis up to
   ``PLATE_TOP``, and above ``BLOCKS_BASE`` three blocks and the gripper box
   (:func:`handle_boxes`), as in the simulation meshes that the authors' start poses were
   set in. The printed models' base fillet (the plate widening to 20 x 20 mm over its lowest
   9 mm) and their knob / separate block above the plate are not modelled.
+
+For planning (:func:`bowl_collision`): the exact collision test of :mod:`sfx.sdf` on the
+shell as a :class:`sfx.sdf.Revolution` and the handle boxes; :func:`free_start` checks and
+frees the authors' start poses, :func:`escape_problem` builds the escape problem and
+:func:`bowl_world` a pybullet world of the same bowl (a revolved triangle mesh) for
+comparisons.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from sfx.bowls.facts import BLOCKS, BLOCKS_BASE, PLATE_SIZE, PLATE_TOP, BowlFacts
-from sfx.geometry import Box, Pose
+from sfx.bowls.facts import BLOCKS, BLOCKS_BASE, PLATE_SIZE, PLATE_TOP, BowlFacts, Facts, load
+from sfx.bowls.objects import BowlObject, make_object
+from sfx.errors import UnknownName
+from sfx.geometry import Box, Mesh, Pose
+from sfx.problem import EscapeProblem, GoalRegion, default_resolution
+from sfx.sdf import Revolution, SdfCollision, least_lift, least_translation
 
 
 def shell_polygon(bowl: BowlFacts) -> np.ndarray:
     """The shell's cross-section, a closed counter-clockwise polygon ``(k, 2)`` in
-    ``(r, z)``: the first vertex is the inner floor on the axis, the last the outer bottom
-    on the axis (the closing edge lies on the axis, inside the solid of revolution)."""
+    ``(r, z)``: the first vertex is the outer bottom on the axis, then the outer surface
+    to the widest point, the lip's crest and the inner surface back to the last vertex,
+    the inner floor on the axis (the closing edge lies on the axis, inside the solid of
+    revolution)."""
     inner = bowl.inner
     if inner[-1, 0] < bowl.crest[0] - 1e-9:
         inner = np.vstack([inner, bowl.crest])
@@ -85,3 +101,101 @@ def revolve(polygon: np.ndarray, n_azimuth: int = 96) -> tuple[np.ndarray, np.nd
                 if len(set(tri)) == 3:
                     faces.append(tri)
     return np.asarray(verts), np.asarray(faces, dtype=np.int64)
+
+
+# ----------------------------------------------------------------------------- planning
+
+
+def shell_solid(bowl: BowlFacts) -> Revolution:
+    """The shell as an exact solid of revolution (:class:`sfx.sdf.Revolution`)."""
+    return Revolution(shell_polygon(bowl))
+
+
+def bowl_collision(bowl: BowlFacts, obj: BowlObject, **kwargs) -> SdfCollision:
+    """The exact collision test of ``obj`` (centre-of-mass poses in the bowl frame) in
+    ``bowl``: the shell and the handle boxes; ``kwargs`` go to :class:`SdfCollision`."""
+    return SdfCollision(obj.pieces, [shell_solid(bowl)], handle_boxes(bowl), **kwargs)
+
+
+def bowl_world(bowl: BowlFacts, n_azimuth: int = 96):
+    """A pybullet world of the same bowl for comparisons: the shell as a static concave
+    triangle mesh (:func:`revolve`, chords up to r (1 - cos(pi / n_azimuth)) inside the
+    surface) and the handle boxes."""
+    from sfx.world import CollisionWorld
+
+    world = CollisionWorld()
+    verts, faces = revolve(shell_polygon(bowl), n_azimuth)
+    world.add_obstacle([Mesh(verts, faces, concave=True)], name="shell")
+    world.add_obstacle(handle_boxes(bowl), name="handle")
+    return world
+
+
+MAX_LIFT = 0.01
+"""Lifts beyond this (m) count as not freeing a start pose (it penetrates a side face)."""
+
+
+@dataclass(frozen=True)
+class FreedStart:
+    """An authors' start pose checked against the exact geometry and freed.
+
+    ``pose``: the start pose moved by ``shift`` (m), ``[x, y, z, qx, qy, qz, qw]``;
+    ``lift``: the least lift along +z that clears the geometry by the clearance (m; inf:
+    none up to :data:`MAX_LIFT`); ``shift``: the translation applied, ``(0, 0, lift)``
+    or, where no lift frees the pose, the shortest freeing translation of
+    :func:`sfx.sdf.least_translation`; ``distance``: certified (lower, upper) signed
+    distance of the object to the bowl at the authors' pose (m; negative: the depth of its
+    deepest point inside); ``freed_distance``: the same after the shift;
+    ``sim_distance``: the facts' value against the simulation mesh (pybullet).
+    """
+
+    obj: str
+    bowl: str
+    pose: np.ndarray
+    lift: float
+    shift: np.ndarray
+    distance: tuple[float, float]
+    freed_distance: tuple[float, float]
+    sim_distance: float
+
+
+def free_start(obj: str, bowl: str, clearance: float = 1e-5,
+               facts: Facts | None = None) -> FreedStart:
+    """The authors' start pose of ``obj`` in ``bowl``, moved by the least lift that
+    clears the exact geometry by ``clearance`` (m) (:func:`sfx.sdf.least_lift`), or, if
+    no lift up to :data:`MAX_LIFT` does (a penetrated side face of the plate), by the
+    shortest freeing translation (:func:`sfx.sdf.least_translation`)."""
+    f = facts if facts is not None else load()
+    key = (obj, bowl)
+    if key not in f.poses:
+        raise UnknownName("start pose", f"{obj}/{bowl}", [f"{o}/{b}" for o, b in f.poses])
+    start = f.poses[key]
+    test = bowl_collision(f.bowls[bowl], make_object(obj, f))
+    x = start.pose7()
+    lift = least_lift(test, x, clearance, max_lift=MAX_LIFT)
+    shift = (np.array([0.0, 0.0, lift]) if math.isfinite(lift)
+             else least_translation(test, x, clearance))
+    freed = x.copy()
+    freed[:3] += shift
+    before, after = test.clearance(np.stack([x, freed]))
+    return FreedStart(obj, bowl, freed, lift, shift, (float(before[0]), float(before[1])),
+                      (float(after[0]), float(after[1])), start.min_distance)
+
+
+def escape_problem(obj: str, bowl: str, clearance: float = 1e-5,
+                   facts: Facts | None = None, **kwargs) -> EscapeProblem:
+    """The escape problem of ``obj`` from its freed start pose in ``bowl`` (E = m g z of
+    the centre of mass, Sec. III): the exact collision test, position bounds
+    ``x, y in [-0.25, 0.25]``, ``z in [-0.15, 0.3]`` m, and the goal box ``H`` of every
+    position below ``-(radius + 1 mm)``, any orientation (Sec. IV), under every obstacle
+    (the bowl's lowest point is z = 0). ``kwargs`` go to :class:`SdfCollision`."""
+    f = facts if facts is not None else load()
+    item = make_object(obj, f)
+    start = free_start(obj, bowl, clearance, f)
+    test = bowl_collision(f.bowls[bowl], item, **kwargs)
+    low, high = np.array([-0.25, -0.25, -0.15]), np.array([0.25, 0.25, 0.3])
+    top = -(item.radius + 1e-3)
+    goal = GoalRegion((-0.25, -0.25, -0.15), (0.25, 0.25, top))
+    return EscapeProblem(model=item.model(), collision=test, low=low, high=high,
+                         start=start.pose, goal=goal,
+                         resolution=default_resolution(test.min_feature),
+                         name=f"{bowl}/{obj}", require_goal_below=0.0)

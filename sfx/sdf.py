@@ -1,0 +1,1325 @@
+"""Exact compiled collision tests of rigid objects among solids with signed distances.
+
+Obstacles are solids whose signed distance ``sd`` (m, negative inside) is exact:
+
+* :class:`Revolution`: the solid of revolution of a closed polygon in the half-plane
+  ``(r, z), r >= 0`` whose closing edge lies on the axis (a bowl's shell). For a point p,
+  ``sd(p)`` is the signed 2D distance of ``(sqrt(px^2 + py^2), pz)`` to the polygon, the
+  closing edge excluded from the boundary: the nearest point of a surface of revolution
+  lies in p's own meridian half-plane, so this is the exact 3D distance. The sign comes
+  from the nearest feature (edge side or vertex pseudo-normal; far points: a crossing
+  count);
+* boxes (:class:`sfx.geometry.Box`), any pose.
+
+The obstacles' ``sd`` is the minimum over them: 1-Lipschitz and exact outside.
+
+The object is a union of pieces in its body frame (origin at the centre of mass):
+
+* :class:`Ball`, :class:`TaperedSegment` (the union of balls of linearly varying radius
+  along a segment: a sphere, a capsule, a round cone);
+* :class:`SolidCylinder`: a ball-swept core along the axis (where ``length > 2 r``) and
+  two solid end zones;
+* :class:`TorusSector`: a torus with a sector removed by two radial planes through its
+  axis (flat cut faces): balls of the tube radius swept along the centre arc where they
+  stay between the cut planes, and two solid end zones at the cuts.
+
+Each piece is parametrised (segment and arc parameter, or polar cylinder / torus
+coordinates) and its cells are bounded by balls: a cell with centre ``c`` carries an
+inner radius ``r_in`` (the ball ``B(c, r_in)`` lies in the piece; 0 for solid cells,
+whose centre lies in the piece) and an outer radius ``r_out`` (``B(c, r_out)`` contains
+the cell). Branch and bound (certified because ``sd`` is 1-Lipschitz):
+
+* ``sd(c) <= r_in``: collision (a point of the piece has ``sd <= 0``; contact counts);
+* ``sd(c) > r_out``: the cell is free;
+* otherwise split the cell, down to ``r_out - r_in < tolerance``: such an undecided cell
+  is called a collision (the object is then within ``tolerance`` of an obstacle), as is a
+  query that needs more than ``max_cells`` cells (counted in :attr:`SdfCollision.stats`).
+
+So "free" is always certified, "collision" is certified up to ``tolerance`` (default
+1e-6 m). The object's bounding sphere and each piece's bounding ball are tested first;
+the ball ``B(com, sd(com))`` is obstacle-free and clears every piece inside it. The same
+cells give :meth:`SdfCollision.clearance`: certified lower and upper bounds of
+``min over the object of sd`` (the distance to the obstacles; negative: the depth of the
+object's deepest point inside them).
+
+Everything per configuration runs in one compiled call (numba, no Python per piece);
+:func:`kernel` hands the per-configuration function and its arrays to compiled callers.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from sfx.errors import InvalidConfig
+from sfx.geometry import Box, Pose
+
+__all__ = ["Ball", "Piece", "Revolution", "SdfCollision", "SolidCylinder", "TaperedSegment",
+           "TorusSector", "kernel", "least_lift", "least_shift", "least_translation",
+           "piece_feature", "transformed"]
+
+SEG, ARC, CYL, TOR, REV, TEND = range(6)
+"""Row types: tapered swept ball, ball swept along an arc, solid cylinder zone, solid
+torus zone (both for clearances), and the boundary surfaces of those zones (for the
+collision test): a surface of revolution of a profile polyline (a cylinder zone's side
+and end discs), a torus end zone's cut disc and tube."""
+ROW, SHELL, EDGE, CHUNK, BOX = 32, 24, 11, 6, 17
+"""Widths of the kernel's rows (see :func:`piece_rows` and :func:`obstacle_rows`)."""
+CHUNK_EDGES = 6
+"""Polygon edges per chunk (a chunk's bounding rectangle prunes its edges)."""
+MAX_STACK = 256
+"""Depth-first stack of cells per query (binary splits: far more than needed)."""
+BIG = 1e9
+HEAP = 1 << 19
+"""Open cells of the best-first clearance search."""
+ARC_STEP = math.pi / 6
+"""Longest sub-arc of a swept-arc row (rad): keeps its bounding ball tight."""
+
+
+def _vec3(owner: str, name: str, v: object) -> tuple[float, float, float]:
+    try:
+        a = np.asarray(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidConfig(f"{owner}.{name}", v, "3 finite numbers (m)") from None
+    if a.size != 3 or not np.all(np.isfinite(a)):
+        raise InvalidConfig(f"{owner}.{name}", v, "3 finite numbers (m)")
+    return float(a[0]), float(a[1]), float(a[2])
+
+
+def _length(owner: str, name: str, v: object, zero: bool = False) -> float:
+    try:
+        x = float(v)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        x = math.nan
+    if not (math.isfinite(x) and (x >= 0.0 if zero else x > 0.0)):
+        raise InvalidConfig(f"{owner}.{name}", v,
+                            f"a finite length {'>= 0' if zero else '> 0'} (m)")
+    return x
+
+
+# ----------------------------------------------------------------------------- pieces
+
+
+@dataclass(frozen=True)
+class Ball:
+    """Solid ball: ``centre`` (m, body frame) and ``radius`` (m)."""
+
+    centre: tuple[float, float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "centre", _vec3("Ball", "centre", self.centre))
+        object.__setattr__(self, "radius", _length("Ball", "radius", self.radius))
+
+
+@dataclass(frozen=True)
+class TaperedSegment:
+    """Union of the balls centred on the segment ``a``-``b`` (m) whose radius varies
+    linearly from ``ra`` to ``rb`` (m): a round cone (a capsule when equal)."""
+
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
+    ra: float
+    rb: float
+
+    def __post_init__(self) -> None:
+        for n in ("a", "b"):
+            object.__setattr__(self, n, _vec3("TaperedSegment", n, getattr(self, n)))
+        for n in ("ra", "rb"):
+            object.__setattr__(self, n, _length("TaperedSegment", n, getattr(self, n), True))
+        if max(self.ra, self.rb) <= 0.0:
+            raise InvalidConfig("TaperedSegment.ra", (self.ra, self.rb), "a radius > 0")
+
+
+@dataclass(frozen=True)
+class SolidCylinder:
+    """Solid cylinder of ``radius`` and ``length`` (m) along the local z axis, centred at
+    ``pose.pos``."""
+
+    radius: float
+    length: float
+    pose: Pose = field(default_factory=Pose, kw_only=True)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", _length("SolidCylinder", "radius", self.radius))
+        object.__setattr__(self, "length", _length("SolidCylinder", "length", self.length))
+
+
+@dataclass(frozen=True)
+class TorusSector:
+    """Solid torus (centre-circle radius ``major``, tube radius ``minor``, m) about the
+    local z axis, kept between the azimuths ``phi0`` and ``phi1`` (rad, from local x):
+    the rest is cut away by the two radial half-planes there (flat cut faces). A full
+    ring has ``phi1 - phi0 = 2 pi``."""
+
+    major: float
+    minor: float
+    phi0: float
+    phi1: float
+    pose: Pose = field(default_factory=Pose, kw_only=True)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "major", _length("TorusSector", "major", self.major))
+        object.__setattr__(self, "minor", _length("TorusSector", "minor", self.minor))
+        if self.minor >= self.major:
+            raise InvalidConfig("TorusSector.minor", self.minor,
+                                f"a tube radius < the centre-circle radius {self.major}")
+        span = float(self.phi1) - float(self.phi0)
+        if not (math.isfinite(span) and 0.0 < span <= 2 * math.pi + 1e-12):
+            raise InvalidConfig("TorusSector.phi1", self.phi1,
+                                f"phi0 = {self.phi0} < phi1 <= phi0 + 2 pi (rad)")
+
+
+Piece = Ball | TaperedSegment | SolidCylinder | TorusSector
+
+
+def transformed(piece: Piece, pose: Pose) -> Piece:
+    """``piece`` expressed through ``pose`` (a piece in frame F, F at ``pose``)."""
+    if isinstance(piece, Ball):
+        return Ball(tuple(pose.apply(np.asarray(piece.centre))), piece.radius)
+    if isinstance(piece, TaperedSegment):
+        a, b = pose.apply(np.array([piece.a, piece.b]))
+        return TaperedSegment(tuple(a), tuple(b), piece.ra, piece.rb)
+    if isinstance(piece, SolidCylinder):
+        return SolidCylinder(piece.radius, piece.length, pose=pose.compose(piece.pose))
+    return TorusSector(piece.major, piece.minor, piece.phi0, piece.phi1,
+                       pose=pose.compose(piece.pose))
+
+
+def piece_feature(piece: Piece) -> float:
+    """Smallest thickness of a piece (m): twice its smallest radius, a cylinder's length."""
+    if isinstance(piece, Ball):
+        return 2.0 * piece.radius
+    if isinstance(piece, TaperedSegment):
+        return 2.0 * min(r for r in (piece.ra, piece.rb) if r > 0)
+    if isinstance(piece, SolidCylinder):
+        return min(2.0 * piece.radius, piece.length)
+    return 2.0 * piece.minor
+
+
+def _rotation(q: Sequence[float]) -> np.ndarray:
+    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _framed(typ: int, pose: Pose, p13: Sequence[float], centre: np.ndarray,
+            radius: float) -> np.ndarray:
+    row = np.zeros(ROW)
+    row[0] = typ
+    row[1:4] = pose.pos
+    row[4:13] = _rotation(pose.quat).ravel()
+    row[13:17] = p13
+    row[17:20] = centre
+    row[20] = radius
+    return row
+
+
+def piece_rows(pieces: Sequence[Piece], surfaces: bool = False) -> np.ndarray:
+    """The kernel rows (n, :data:`ROW`) of ``pieces``, body frame.
+
+    ``surfaces=False``: solid rows (for :func:`clearance_one`, :func:`contains_points`);
+    ``True``: the cylinders' and torus ends' solid zones are replaced by their boundary
+    surfaces (for :func:`hits_one`; faces inside the swept-ball cores are left out).
+
+    Columns: 0 type; SEG: 1-3 a, 4-6 b, 7 ra, 8 rb, 9 |b - a|, 10 |rb - ra|; the other
+    types: 1-3 origin, 4-12 rotation (row-major, local axes as columns), 13-16 parameters
+    (CYL ``s0, s1, t0, t1``; ARC, TOR ``R, a, phi0, phi1``; TEND ``R, a, phi_cut, side``
+    with side +1 when the material lies at larger azimuths, and 21 the zone's azimuth
+    span); 17-19 bounding-ball centre, 20 its radius; REV: 22-29 up to four profile
+    vertices ``(s, t)`` (polar radius, axial), 30 their number, 31 the profile's length.
+    """
+    rows: list[np.ndarray] = []
+
+    def seg(a: np.ndarray, b: np.ndarray, ra: float, rb: float) -> None:
+        row = np.zeros(ROW)
+        row[0], row[1:4], row[4:7], row[7], row[8] = SEG, a, b, ra, rb
+        row[9], row[10] = float(np.linalg.norm(b - a)), abs(rb - ra)
+        row[17:20], row[20] = 0.5 * (a + b), 0.5 * row[9] + max(ra, rb)
+        rows.append(row)
+
+    def cylinder_zone(p: SolidCylinder, t0: float, t1: float,
+                      profile: list[tuple[float, float]]) -> None:
+        r = p.radius
+        mid = p.pose.apply(np.array([0.0, 0.0, 0.5 * (t0 + t1)]))
+        radius = math.hypot(r, 0.5 * (t1 - t0))
+        if not surfaces:
+            rows.append(_framed(CYL, p.pose, (0.0, r, t0, t1), mid, radius))
+            return
+        row = _framed(REV, p.pose, (0.0, 0.0, 0.0, 0.0), mid, radius)
+        prof = np.asarray(profile, float)
+        row[22:22 + prof.size] = prof.ravel()
+        row[30] = len(prof)
+        row[31] = float(np.linalg.norm(np.diff(prof, axis=0), axis=1).sum())
+        rows.append(row)
+
+    def torus_zone(p: TorusSector, lo: float, hi: float, typ: int) -> None:
+        big, a = p.major, p.minor
+        n = max(1, math.ceil((hi - lo) / ARC_STEP - 1e-9))
+        for k in range(n):
+            g0, g1 = lo + (hi - lo) * k / n, lo + (hi - lo) * (k + 1) / n
+            gm, hw = 0.5 * (g0 + g1), 0.5 * (g1 - g0)
+            c = p.pose.apply(np.array([big * math.cos(gm), big * math.sin(gm), 0.0]))
+            rows.append(_framed(typ, p.pose, (big, a, g0, g1), c,
+                                a + 2.0 * big * math.sin(0.5 * hw)))
+
+    def torus_end(p: TorusSector, cut: float, side: float, span: float) -> None:
+        if not surfaces:
+            torus_zone(p, *sorted((cut, cut + side * span)), TOR)
+            return
+        big, a = p.major, p.minor
+        gm = cut + 0.5 * side * span
+        c = p.pose.apply(np.array([big * math.cos(gm), big * math.sin(gm), 0.0]))
+        row = _framed(TEND, p.pose, (big, a, cut, side), c,
+                      a + 2.0 * big * math.sin(0.25 * span))
+        row[21] = span
+        rows.append(row)
+
+    for p in pieces:
+        if isinstance(p, Ball):
+            c = np.asarray(p.centre)
+            seg(c, c, p.radius, p.radius)
+        elif isinstance(p, TaperedSegment):
+            seg(np.asarray(p.a), np.asarray(p.b), p.ra, p.rb)
+        elif isinstance(p, SolidCylinder):
+            r, h = p.radius, 0.5 * p.length
+            if h > r:  # balls of radius r along the axis stay inside for |t| <= h - r
+                core = h - r
+                a, b = p.pose.apply(np.array([[0.0, 0.0, -core], [0.0, 0.0, core]]))
+                seg(a, b, r, r)
+                cylinder_zone(p, core, h, [(r, core), (r, h), (0.0, h)])
+                cylinder_zone(p, -h, -core, [(r, -core), (r, -h), (0.0, -h)])
+            else:
+                cylinder_zone(p, -h, h, [(0.0, -h), (r, -h), (r, h), (0.0, h)])
+        elif isinstance(p, TorusSector):
+            f0, f1 = float(p.phi0), float(p.phi1)
+            beta = math.asin(p.minor / p.major)  # a ball at f0 + beta touches the cut plane
+            if f1 - f0 >= 2 * math.pi - 1e-12:
+                torus_zone(p, f0, f0 + 2 * math.pi, ARC)
+            elif f1 - f0 > 2 * beta:
+                torus_zone(p, f0 + beta, f1 - beta, ARC)
+                torus_end(p, f0, 1.0, beta)
+                torus_end(p, f1, -1.0, beta)
+            else:
+                torus_end(p, f0, 1.0, 0.5 * (f1 - f0))
+                torus_end(p, f1, -1.0, 0.5 * (f1 - f0))
+        else:
+            raise InvalidConfig("pieces", type(p).__name__,
+                                "Ball, TaperedSegment, SolidCylinder or TorusSector")
+    return np.array(rows).reshape(-1, ROW)
+
+
+# ----------------------------------------------------------------------------- obstacles
+
+
+@dataclass(frozen=True, eq=False)
+class Revolution:
+    """Solid of revolution about the local z axis of ``polygon`` (k, 2) in ``(r, z)``
+    (m): closed, simple, ``r >= 0``, first and last vertex on the axis (``r = 0``; the
+    closing edge between them lies on the axis and is not part of the boundary). Either
+    orientation; stored counter-clockwise."""
+
+    polygon: np.ndarray
+    pose: Pose = field(default_factory=Pose, kw_only=True)
+
+    def __post_init__(self) -> None:
+        p = np.array(self.polygon, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 2 or len(p) < 3 or not np.all(np.isfinite(p)):
+            raise InvalidConfig("Revolution.polygon", f"shape {p.shape}",
+                                "a finite (k, 2) array of (r, z) with k >= 3 (m)")
+        if np.any(p[:, 0] < 0.0) or p[0, 0] != 0.0 or p[-1, 0] != 0.0:
+            raise InvalidConfig("Revolution.polygon", p[[0, -1]].tolist(),
+                                "r >= 0 everywhere, first and last vertex on the axis (r = 0)")
+        seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+        if np.any(seg <= 0.0):
+            raise InvalidConfig("Revolution.polygon", int(np.argmin(seg)),
+                                "distinct consecutive vertices")
+        r, z = p[:, 0], p[:, 1]
+        area = 0.5 * float(np.sum(r * np.roll(z, -1) - np.roll(r, -1) * z))
+        if area < 0:
+            p = p[::-1].copy()
+        if _self_intersects(p):
+            raise InvalidConfig("Revolution.polygon", "self-intersecting", "a simple polygon")
+        p.setflags(write=False)
+        object.__setattr__(self, "polygon", p)
+
+    def thickness(self) -> float:
+        """Smallest wall thickness (m): over the vertices and edge midpoints, the length of
+        the chord along the inward normal to the opposite boundary."""
+        e = edge_rows(self.polygon)
+        a, d = e[:, 0:2], e[:, 2:4]
+        starts = np.vstack([a, a + 0.5 * d])
+        normals = np.vstack([e[:, 7:9], e[:, 5:7]])
+        own = np.concatenate([np.arange(len(e)), np.arange(len(e))])
+        best = math.inf
+        for q, n, i in zip(starts, normals, own, strict=True):
+            u = -n / np.linalg.norm(n)
+            for j in range(len(e)):
+                if j in (i - 1, i, i + 1):
+                    continue
+                # q + s u = a_j + t d_j
+                m = np.array([[u[0], -d[j, 0]], [u[1], -d[j, 1]]])
+                det = np.linalg.det(m)
+                if abs(det) < 1e-18:
+                    continue
+                s, t = np.linalg.solve(m, a[j] - q)
+                if s > 1e-9 and -1e-12 <= t <= 1 + 1e-12:
+                    best = min(best, float(s))
+        return best
+
+
+def _self_intersects(p: np.ndarray) -> bool:
+    n = len(p)
+    segs = [(p[i], p[(i + 1) % n]) for i in range(n)]
+
+    def orient(a, b, c) -> float:
+        return float((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            a, b = segs[i]
+            c, d = segs[j]
+            if (orient(a, b, c) * orient(a, b, d) < 0) and (orient(c, d, a) * orient(c, d, b) < 0):
+                return True
+    return False
+
+
+def edge_rows(poly: np.ndarray) -> np.ndarray:
+    """Open-chain edge rows of a counter-clockwise polygon (closing edge excluded):
+    ``a (2), d = b - a (2), 1 / |d|^2, outward unit normal (2), pseudo-normals of the
+    start and end vertex (2 + 2)``; the axis vertices' pseudo-normals include the closing
+    edge's normal (-1, 0)."""
+    a, b = poly[:-1], poly[1:]
+    d = b - a
+    length = np.linalg.norm(d, axis=1)
+    n = np.stack([d[:, 1], -d[:, 0]], 1) / length[:, None]
+    prev = np.vstack([[-1.0, 0.0], n[:-1]])
+    nxt = np.vstack([n[1:], [-1.0, 0.0]])
+    pn0 = prev + n
+    pn1 = n + nxt
+    out = np.zeros((len(a), EDGE))
+    out[:, 0:2], out[:, 2:4], out[:, 4] = a, d, 1.0 / length**2
+    out[:, 5:7], out[:, 7:9], out[:, 9:11] = n, pn0, pn1
+    return out
+
+
+GRID_CELL = 1e-3
+"""Cell of a shell's candidate-edge grid in (r, z) (m)."""
+GRID_MARGIN = 0.05
+"""The grid covers the polygon's box grown by this much (m); farther points use chunks."""
+
+
+def obstacle_rows(solids: Sequence[Revolution], boxes: Sequence[Box]) -> tuple:
+    """Kernel arrays of the obstacles, ``(shells, edges, chunks, grid_ptr, grid_idx,
+    boxes, refs)``:
+
+    * shells (S, :data:`SHELL`): frame origin, rotation (row-major, local axes as
+      columns), chunk range, bounding rectangle ``rho_max, z_min, z_max`` in (r, z),
+      then the candidate grid: ``r0, z0, 1 / cell, nr, nz, first cell``;
+    * edges (E, :data:`EDGE`) of :func:`edge_rows`; chunks (C, :data:`CHUNK`): bounding
+      rectangle ``r_min, r_max, z_min, z_max`` and edge range of 6 consecutive edges;
+    * grid_ptr, grid_idx (int64): for every grid cell, the edges that can be nearest to a
+      point of it (an edge whose distance to the cell exceeds the smallest largest
+      distance of any edge cannot be);
+    * boxes (B, :data:`BOX`): centre, rotation (box axes as columns), half extents,
+      bounding radius;
+    * refs (K, 8): one point of each obstacle, its bounding-ball centre and radius (an
+      obstacle inside the object is found through its point).
+    """
+    shells, edges, chunks, ptrs, idxs, brows, refs = [], [], [], [], [], [], []
+    n_cells = 0
+    n_edges = 0
+    for s in solids:
+        if not isinstance(s, Revolution):
+            raise InvalidConfig("solids", type(s).__name__, "Revolution")
+        e = edge_rows(s.polygon)
+        c_first = len(chunks)
+        for k in range(0, len(e), CHUNK_EDGES):
+            part = e[k:k + CHUNK_EDGES]
+            pts = np.vstack([part[:, 0:2], part[:, 0:2] + part[:, 2:4]])
+            chunks.append([pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max(),
+                           n_edges + k, n_edges + k + len(part)])
+        rot = _rotation(s.pose.quat)
+        row = np.zeros(SHELL)
+        rmax, zmin, zmax = s.polygon[:, 0].max(), s.polygon[:, 1].min(), s.polygon[:, 1].max()
+        row[0:3], row[3:12] = s.pose.pos, rot.ravel()
+        row[12], row[13], row[14], row[15], row[16] = c_first, len(chunks), rmax, zmin, zmax
+        z0 = zmin - GRID_MARGIN
+        nr = math.ceil((rmax + GRID_MARGIN) / GRID_CELL)
+        nz = math.ceil((zmax - zmin + 2 * GRID_MARGIN) / GRID_CELL)
+        row[17:23] = 0.0, z0, 1.0 / GRID_CELL, nr, nz, n_cells
+        counts, idx = _edge_grid(e, 0.0, z0, GRID_CELL, nr, nz)
+        ptrs.append(np.cumsum(counts) - counts + sum(len(i) for i in idxs))
+        idxs.append(idx + n_edges)
+        n_cells += nr * nz
+        shells.append(row)
+        edges.append(e)
+        n_edges += len(e)
+        ref = np.zeros(8)
+        ref[0:3] = s.pose.apply(np.array([s.polygon[0, 0], 0.0, s.polygon[0, 1]]))
+        ref[3:6] = s.pose.apply(np.array([0.0, 0.0, 0.5 * (zmin + zmax)]))
+        ref[6] = math.hypot(rmax, 0.5 * (zmax - zmin))
+        refs.append(ref)
+    for b in boxes:
+        if not isinstance(b, Box):
+            raise InvalidConfig("boxes", type(b).__name__, "sfx.geometry.Box")
+        row = np.zeros(BOX)
+        row[0:3], row[3:12] = b.pose.pos, _rotation(b.pose.quat).ravel()
+        row[12:15], row[15] = b.half_extents, float(np.linalg.norm(b.half_extents))
+        brows.append(row)
+        ref = np.zeros(8)
+        ref[0:3], ref[3:6], ref[6] = b.pose.pos, b.pose.pos, row[15]
+        refs.append(ref)
+    total = sum(len(i) for i in idxs)
+    grid_ptr = np.concatenate(ptrs + [np.array([total])]).astype(np.int64) if ptrs else \
+        np.zeros(1, dtype=np.int64)
+    grid_idx = np.concatenate(idxs).astype(np.int64) if idxs else np.zeros(0, dtype=np.int64)
+    return (np.array(shells).reshape(-1, SHELL),
+            (np.vstack(edges) if edges else np.zeros((0, EDGE))),
+            np.array(chunks, dtype=float).reshape(-1, CHUNK), grid_ptr, grid_idx,
+            np.array(brows).reshape(-1, BOX), np.array(refs).reshape(-1, 8))
+
+
+# ----------------------------------------------------------------------------- kernels
+# Obstacle arrays everywhere below: sh, ed, ch, gp, gi, bx = the shells, edges, chunks,
+# grid_ptr, grid_idx and boxes of obstacle_rows (passed one by one: numba increfs every
+# array taken out of a tuple, which doubled the cost of a distance in a loop).
+
+
+@njit(cache=True, inline="always")
+def _edge_d2(ed, e, qr, qz):
+    ax, az, dx, dz = ed[e, 0], ed[e, 1], ed[e, 2], ed[e, 3]
+    t = min(max(((qr - ax) * dx + (qz - az) * dz) * ed[e, 4], 0.0), 1.0)
+    ex, ez = ax + t * dx - qr, az + t * dz - qz
+    return ex * ex + ez * ez, t
+
+
+@njit(cache=True)
+def _rect_edge_d(ed, e, r0, r1, z0, z1):
+    """Distance between edge ``e`` and the rectangle ``[r0, r1] x [z0, z1]``."""
+    ax, az, dx, dz = ed[e, 0], ed[e, 1], ed[e, 2], ed[e, 3]
+    lo, hi = 0.0, 1.0  # Liang-Barsky: does the segment meet the rectangle?
+    meets = True
+    for p, q in ((-dx, ax - r0), (dx, r1 - ax), (-dz, az - z0), (dz, z1 - az)):
+        if p == 0.0:
+            if q < 0.0:
+                meets = False
+        else:
+            t = q / p
+            if p < 0.0:
+                lo = max(lo, t)
+            else:
+                hi = min(hi, t)
+    if meets and lo <= hi:
+        return 0.0
+    best = np.inf
+    for qr, qz in ((r0, z0), (r1, z0), (r0, z1), (r1, z1)):
+        best = min(best, _edge_d2(ed, e, qr, qz)[0])
+    for px, pz in ((ax, az), (ax + dx, az + dz)):
+        ddr = max(r0 - px, 0.0, px - r1)
+        ddz = max(z0 - pz, 0.0, pz - z1)
+        best = min(best, ddr * ddr + ddz * ddz)
+    return np.sqrt(best)
+
+
+@njit(cache=True)
+def _edge_grid(ed, r0, z0, cell, nr, nz):
+    """Candidate nearest ed of every grid cell (see :func:`obstacle_rows`)."""
+    ne = ed.shape[0]
+    counts = np.zeros(nr * nz, dtype=np.int64)
+    keep = np.zeros((nr * nz, ne), dtype=np.bool_)
+    for iz in range(nz):
+        for ir in range(nr):
+            ra, za = r0 + ir * cell, z0 + iz * cell
+            rb, zb = ra + cell, za + cell
+            ub = np.inf
+            for e in range(ne):
+                far = 0.0
+                for qr, qz in ((ra, za), (rb, za), (ra, zb), (rb, zb)):
+                    far = max(far, _edge_d2(ed, e, qr, qz)[0])
+                ub = min(ub, np.sqrt(far))
+            k = iz * nr + ir
+            for e in range(ne):
+                if _rect_edge_d(ed, e, ra, rb, za, zb) <= ub * (1 + 1e-12) + 1e-15:
+                    keep[k, e] = True
+                    counts[k] += 1
+    idx = np.empty(counts.sum(), dtype=np.int64)
+    n = 0
+    for k in range(nr * nz):
+        for e in range(ne):
+            if keep[k, e]:
+                idx[n] = e
+                n += 1
+    return counts, idx
+
+
+@njit(cache=True)
+def _shell_far(qr, qz, k, sh, ed, ch, cap):
+    """:func:`_shell_sd` off the grid: the nearest edge within ``cap`` through the chunks'
+    rectangles, ``(edge, t, d^2)``; edge -1 and ``(-1 inside / +1 outside)`` in ``t`` by a
+    crossing count (a ray toward +r) when no edge is that close."""
+    best2, bi, bt = cap * cap, -1, 0.0
+    c0, c1 = int(sh[k, 12]), int(sh[k, 13])
+    first, first_lb = -1, np.inf
+    for c in range(c0, c1):
+        dr = max(ch[c, 0] - qr, 0.0, qr - ch[c, 1])
+        dz = max(ch[c, 2] - qz, 0.0, qz - ch[c, 3])
+        if dr * dr + dz * dz < first_lb:
+            first, first_lb = c, dr * dr + dz * dz
+    for pas in range(2):
+        for c in range(c0, c1):
+            if (pas == 0) != (c == first):
+                continue
+            dr = max(ch[c, 0] - qr, 0.0, qr - ch[c, 1])
+            dz = max(ch[c, 2] - qz, 0.0, qz - ch[c, 3])
+            if dr * dr + dz * dz >= best2:
+                continue
+            for e in range(int(ch[c, 4]), int(ch[c, 5])):
+                d2, t = _edge_d2(ed, e, qr, qz)
+                if d2 < best2:
+                    best2, bi, bt = d2, e, t
+    if bi >= 0:
+        return bi, bt, best2
+    inside = False
+    for c in range(c0, c1):
+        if ch[c, 2] > qz or ch[c, 3] < qz or ch[c, 1] <= qr:
+            continue
+        for e in range(int(ch[c, 4]), int(ch[c, 5])):
+            az, bz = ed[e, 1], ed[e, 1] + ed[e, 3]
+            if (az <= qz < bz) or (bz <= qz < az):
+                if ed[e, 0] + (qz - az) / ed[e, 3] * ed[e, 2] > qr:
+                    inside = not inside
+    return -1, -1.0 if inside else 1.0, best2
+
+
+@njit(cache=True, inline="always")
+def _shell_sd(qr, qz, k, sh, ed, ch, gp, gi, cap):
+    """Signed distance of ``(qr, qz)`` to shell ``k``'s polygon: exact on its grid or if
+    below ``cap`` in magnitude; otherwise ``cap`` (outside) or ``-cap`` (inside)."""
+    gr = (qr - sh[k, 17]) * sh[k, 19]
+    gz = (qz - sh[k, 18]) * sh[k, 19]
+    ir, iz, nr = int(gr), int(gz), int(sh[k, 20])
+    if gr >= 0.0 and gz >= 0.0 and ir < nr and iz < int(sh[k, 21]):
+        cell = int(sh[k, 22]) + iz * nr + ir
+        best2, bi, bt = np.inf, -1, 0.0
+        for j in range(gp[cell], gp[cell + 1]):
+            d2, t = _edge_d2(ed, gi[j], qr, qz)
+            if d2 < best2:
+                best2, bi, bt = d2, gi[j], t
+    else:
+        bi, bt, best2 = _shell_far(qr, qz, k, sh, ed, ch, cap)
+        if bi < 0:
+            return bt * cap
+    d = np.sqrt(best2)
+    ax, az, dx, dz = ed[bi, 0], ed[bi, 1], ed[bi, 2], ed[bi, 3]
+    if 0.0 < bt < 1.0:
+        s = dx * (qz - az) - dz * (qr - ax)  # > 0: left of the edge, inside (CCW)
+    elif bt <= 0.0:
+        s = -((qr - ax) * ed[bi, 7] + (qz - az) * ed[bi, 8])
+    else:
+        s = -((qr - ax - dx) * ed[bi, 9] + (qz - az - dz) * ed[bi, 10])
+    return -d if s > 0.0 else d
+
+
+@njit(cache=True, inline="always")
+def _box_sd(x, y, z, j, bx):
+    px, py, pz = x - bx[j, 0], y - bx[j, 1], z - bx[j, 2]
+    out2, inside = 0.0, -np.inf
+    for k in range(3):
+        lk = bx[j, 3 + k] * px + bx[j, 6 + k] * py + bx[j, 9 + k] * pz
+        q = abs(lk) - bx[j, 12 + k]
+        if q > 0.0:
+            out2 += q * q
+        if q > inside:
+            inside = q
+    if out2 > 0.0:
+        return np.sqrt(out2)
+    return inside
+
+
+@njit(cache=True, inline="always")
+def _sd(x, y, z, cap, sh, ed, ch, gp, gi, bx):
+    """Obstacles' signed distance at ``(x, y, z)``, exact below ``cap``; ``>= cap`` means
+    at least ``cap``. With ``cap < BIG`` a value ``<= 0`` is returned as soon as one
+    obstacle contains the point (its magnitude is then exact only below ``cap``)."""
+    best = cap
+    for k in range(sh.shape[0]):
+        px, py, pz = x - sh[k, 0], y - sh[k, 1], z - sh[k, 2]
+        lx = sh[k, 3] * px + sh[k, 6] * py + sh[k, 9] * pz
+        ly = sh[k, 4] * px + sh[k, 7] * py + sh[k, 10] * pz
+        lz = sh[k, 5] * px + sh[k, 8] * py + sh[k, 11] * pz
+        qr = np.sqrt(lx * lx + ly * ly)
+        dr = max(qr - sh[k, 14], 0.0)
+        dz = max(sh[k, 15] - lz, 0.0, lz - sh[k, 16])
+        if best > 0.0 and dr * dr + dz * dz >= best * best:
+            continue
+        v = _shell_sd(qr, lz, k, sh, ed, ch, gp, gi, best if best > 0.0 else BIG)
+        if v < best:
+            best = v
+            if best <= 0.0 and cap < BIG:
+                return best
+    for j in range(bx.shape[0]):
+        if best > 0.0:  # the box lies in its bounding ball: sd >= |p - c| - radius
+            dx, dy, dz = x - bx[j, 0], y - bx[j, 1], z - bx[j, 2]
+            reach = best + bx[j, 15]
+            if dx * dx + dy * dy + dz * dz >= reach * reach:
+                continue
+        v = _box_sd(x, y, z, j, bx)
+        if v < best:
+            best = v
+            if best <= 0.0 and cap < BIG:
+                return best
+    return best
+
+
+@njit(cache=True)
+def _pose_matrix(x7, m):
+    """Rotation of pose ``x7`` into ``m`` (3, 3)."""
+    qx, qy, qz, qw = x7[3], x7[4], x7[5], x7[6]
+    n = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    qx, qy, qz, qw = qx / n, qy / n, qz / n, qw / n
+    m[0, 0], m[0, 1], m[0, 2] = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), \
+        2 * (qx * qz + qy * qw)
+    m[1, 0], m[1, 1], m[1, 2] = 2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), \
+        2 * (qy * qz - qx * qw)
+    m[2, 0], m[2, 1], m[2, 2] = 2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), \
+        1 - 2 * (qx * qx + qy * qy)
+
+
+@njit(cache=True)
+def _world_row(row, m, x7, w):
+    """``row`` (body frame) moved to the pose (rotation ``m``, position ``x7[:3]``)."""
+    w[:] = row
+    for i in range(3):
+        w[1 + i] = m[i, 0] * row[1] + m[i, 1] * row[2] + m[i, 2] * row[3] + x7[i]
+        w[17 + i] = m[i, 0] * row[17] + m[i, 1] * row[18] + m[i, 2] * row[19] + x7[i]
+    if int(row[0]) == SEG:
+        for i in range(3):
+            w[4 + i] = m[i, 0] * row[4] + m[i, 1] * row[5] + m[i, 2] * row[6] + x7[i]
+    else:
+        for i in range(3):
+            for j in range(3):
+                w[4 + 3 * i + j] = (m[i, 0] * row[4 + j] + m[i, 1] * row[7 + j]
+                                    + m[i, 2] * row[10 + j])
+
+
+@njit(cache=True)
+def _cell(w, c, out):
+    """Centre (world), inner and outer radius of cell ``c`` of world row ``w`` into
+    ``out[0:5]``; ``out[5]`` the first column of the range to split (1, 3 or 5)."""
+    typ = int(w[0])
+    if typ == SEG:
+        tm, h = 0.5 * (c[1] + c[2]), 0.5 * (c[2] - c[1])
+        for i in range(3):
+            out[i] = w[1 + i] + tm * (w[4 + i] - w[1 + i])
+        out[3] = w[7] + tm * (w[8] - w[7])
+        out[4] = out[3] + h * (w[9] + w[10])
+        out[5] = 1
+        return
+    um, hu = 0.5 * (c[1] + c[2]), 0.5 * (c[2] - c[1])
+    vm, hv = 0.5 * (c[3] + c[4]), 0.5 * (c[4] - c[3])
+    out[3] = 0.0
+    if typ == ARC:
+        lx, ly, lz = w[13] * np.cos(um), w[13] * np.sin(um), 0.0
+        out[3] = w[14]
+        out[4] = w[14] + 2.0 * w[13] * np.sin(0.5 * hu)
+        out[5] = 1
+    elif typ == CYL:  # (s, psi, t)
+        tm, ht = 0.5 * (c[5] + c[6]), 0.5 * (c[6] - c[5])
+        lx, ly, lz = um * np.cos(vm), um * np.sin(vm), tm
+        ang = 2.0 * c[2] * np.sin(0.5 * hv)
+        plane = hu + ang
+        out[4] = np.sqrt(plane * plane + ht * ht)
+        out[5] = 1 if hu >= ang and hu >= ht else (3 if ang >= ht else 5)
+    elif typ == TOR:  # (phi, s, psi)
+        pm, hp = 0.5 * (c[5] + c[6]), 0.5 * (c[6] - c[5])
+        rho = w[13] + vm * np.cos(pm)
+        lx, ly, lz = rho * np.cos(um), rho * np.sin(um), vm * np.sin(pm)
+        af = 2.0 * (w[13] + c[4]) * np.sin(0.5 * hu)
+        ap = 2.0 * c[4] * np.sin(0.5 * hp)
+        out[4] = af + hv + ap
+        out[5] = 1 if af >= hv and af >= ap else (3 if hv >= ap else 5)
+    elif typ == REV:  # (w, psi): w arclength along the profile
+        n = int(w[30])
+        lx, ly, lz, sm = 0.0, 0.0, 0.0, 0.0
+        acc = 0.0
+        for j in range(n - 1):
+            s0, t0, s1, t1 = w[22 + 2 * j], w[23 + 2 * j], w[24 + 2 * j], w[25 + 2 * j]
+            seg = np.sqrt((s1 - s0) ** 2 + (t1 - t0) ** 2)
+            if um <= acc + seg or j == n - 2:
+                f = min(max((um - acc) / seg, 0.0), 1.0)
+                sm, lz = s0 + f * (s1 - s0), t0 + f * (t1 - t0)
+                break
+            acc += seg
+        lx, ly = sm * np.cos(vm), sm * np.sin(vm)
+        # a move along the profile (<= hu, in the meridian plane at psi) plus the chord at
+        # radius sm, whose part in that plane is radial, 2 sm sin^2(hv / 2)
+        sv = np.sin(0.5 * hv)
+        ang = 2.0 * sm * sv
+        out[4] = np.sqrt(hu * hu + ang * ang + 2.0 * hu * ang * sv)
+        out[5] = 1 if hu >= ang else 3
+    else:  # TEND: (w, psi): the cut disc for w <= a, then the tube, w scaled by R + a
+        big, a = w[13], w[14]
+        if um <= a:
+            sm, phi = um, w[15]
+        else:
+            sm, phi = a, w[15] + w[16] * (um - a) / (big + a)
+        rho = big + sm * np.cos(vm)
+        lx, ly, lz = rho * np.cos(phi), rho * np.sin(phi), sm * np.sin(vm)
+        ang = 2.0 * sm * np.sin(0.5 * hv)
+        out[4] = hu + ang
+        out[5] = 1 if hu >= ang else 3
+    for i in range(3):
+        out[i] = w[1 + i] + w[4 + 3 * i] * lx + w[5 + 3 * i] * ly + w[6 + 3 * i] * lz
+
+
+@njit(cache=True)
+def _push_root(w, stack, n):
+    typ = int(w[0])
+    stack[n, :] = 0.0
+    if typ == SEG:
+        stack[n, 1], stack[n, 2] = 0.0, 1.0
+    elif typ == ARC:
+        stack[n, 1], stack[n, 2] = w[15], w[16]
+    elif typ == CYL:
+        stack[n, 1], stack[n, 2] = w[13], w[14]
+        stack[n, 3], stack[n, 4] = 0.0, 2.0 * np.pi
+        stack[n, 5], stack[n, 6] = w[15], w[16]
+    elif typ == TOR:
+        stack[n, 1], stack[n, 2] = w[15], w[16]
+        stack[n, 3], stack[n, 4] = 0.0, w[14]
+        stack[n, 5], stack[n, 6] = 0.0, 2.0 * np.pi
+    elif typ == REV:
+        stack[n, 1], stack[n, 2] = 0.0, w[31]
+        stack[n, 3], stack[n, 4] = 0.0, 2.0 * np.pi
+    else:  # TEND
+        stack[n, 1], stack[n, 2] = 0.0, w[14] + (w[13] + w[14]) * w[21]
+        stack[n, 3], stack[n, 4] = 0.0, 2.0 * np.pi
+    return n + 1
+
+
+@njit(cache=True)
+def _split(stack, n, c, dim):
+    mid = 0.5 * (c[dim] + c[dim + 1])
+    stack[n, :] = c
+    stack[n, dim + 1] = mid
+    stack[n + 1, :] = c
+    stack[n + 1, dim] = mid
+    return n + 2
+
+
+@njit(cache=True)
+def _contains(px, py, pz, rows):
+    """Whether the body-frame point lies in the union of solid ``rows`` (closed sets)."""
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        dx, dy, dz = px - r[17], py - r[18], pz - r[19]
+        if dx * dx + dy * dy + dz * dz > r[20] * r[20]:
+            continue
+        typ = int(r[0])
+        if typ == SEG:
+            length = r[9]
+            ax, ay, az = px - r[1], py - r[2], pz - r[3]
+            if length == 0.0:
+                if ax * ax + ay * ay + az * az <= r[7] * r[7]:
+                    return True
+                continue
+            ex, ey, ez = (r[4] - r[1]) / length, (r[5] - r[2]) / length, (r[6] - r[3]) / length
+            along = ax * ex + ay * ey + az * ez
+            perp = np.sqrt(max(ax * ax + ay * ay + az * az - along * along, 0.0))
+            kk = (r[8] - r[7]) / length  # d r / d s
+            if abs(kk) < 1.0:  # minimiser of |p - c(s)| - r(s), convex in s
+                s = along + kk * perp / np.sqrt(1.0 - kk * kk)
+            else:
+                s = length if kk > 0 else 0.0  # one end ball contains the rest
+            s = min(max(s, 0.0), length)
+            rad = r[7] + kk * s
+            if (along - s) ** 2 + perp * perp <= rad * rad:
+                return True
+            continue
+        ox, oy, oz = px - r[1], py - r[2], pz - r[3]
+        lx = r[4] * ox + r[7] * oy + r[10] * oz
+        ly = r[5] * ox + r[8] * oy + r[11] * oz
+        lz = r[6] * ox + r[9] * oy + r[12] * oz
+        rho = np.sqrt(lx * lx + ly * ly)
+        if typ == CYL:
+            if r[13] <= rho <= r[14] and r[15] <= lz <= r[16]:
+                return True
+            continue
+        phi = np.arctan2(ly, lx)
+        phi = r[15] + (phi - r[15]) % (2.0 * np.pi)  # into [phi0, phi0 + 2 pi)
+        if typ == TOR:
+            if phi <= r[16] and (rho - r[13]) ** 2 + lz * lz <= r[14] * r[14]:
+                return True
+            continue
+        if phi > r[16]:  # ARC beyond its range: the nearer end
+            phi = r[16] if phi - r[16] <= 2.0 * np.pi - (phi - r[15]) else r[15]
+        cx, cy = r[13] * np.cos(phi), r[13] * np.sin(phi)
+        if (lx - cx) ** 2 + (ly - cy) ** 2 + lz * lz <= r[14] * r[14]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def contains_points(points, rows):
+    """Whether each body-frame point (N, 3) lies in the union of solid ``rows``."""
+    out = np.zeros(points.shape[0], dtype=np.bool_)
+    for k in range(points.shape[0]):
+        out[k] = _contains(points[k, 0], points[k, 1], points[k, 2], rows)
+    return out
+
+
+@njit(cache=True)
+def hits_one(x7, rows, solid, params, sh, ed, ch, gp, gi, bx, refs, stats, work):
+    """Whether the object at pose ``x7`` ``[x, y, z, qx, qy, qz, qw]`` (its body origin)
+    touches or penetrates the obstacles grown by ``params[2]`` (m).
+
+    ``obj``: ``(surface rows, solid rows)`` of :func:`piece_rows`; ``params``: tolerance
+    (m), max cells per query, margin (m), the object's bounding radius about its origin
+    (m); ``ob``: :func:`obstacle_rows`; ``stats`` (int64): queries, cells, capped
+    queries; ``work``: scratch (>= :data:`MAX_STACK` + 2, 7).
+
+    The object collides iff a boundary surface of one of its pieces meets the obstacles
+    (cells of the surface rows; balls are tested whole), or it lies inside an obstacle
+    (its first tested cell's centre is then inside), or an obstacle lies inside it (the
+    obstacle's reference point, tested when its bounding ball fits in the object's).
+    """
+    tol, max_cells, margin, bound = params[0], params[1], params[2], params[3]
+    stats[0] += 1
+    d0 = _sd(x7[0], x7[1], x7[2], bound + margin + 1e-12, sh, ed, ch, gp, gi, bx) - margin
+    if d0 > bound:
+        return False
+    m = np.empty((3, 3))
+    _pose_matrix(x7, m)
+    for k in range(refs.shape[0]):
+        dx, dy, dz = refs[k, 3] - x7[0], refs[k, 4] - x7[1], refs[k, 5] - x7[2]
+        if np.sqrt(dx * dx + dy * dy + dz * dz) + refs[k, 6] > bound + margin:
+            continue
+        ox, oy, oz = refs[k, 0] - x7[0], refs[k, 1] - x7[1], refs[k, 2] - x7[2]
+        if _contains(m[0, 0] * ox + m[1, 0] * oy + m[2, 0] * oz,
+                     m[0, 1] * ox + m[1, 1] * oy + m[2, 1] * oz,
+                     m[0, 2] * ox + m[1, 2] * oy + m[2, 2] * oz, solid):
+            return True
+    w = np.empty(ROW)
+    out = np.empty(6)
+    c = np.empty(7)
+    cells = 0
+    for i in range(rows.shape[0]):
+        _world_row(rows[i], m, x7, w)
+        ux, uy, uz, br = w[17] - x7[0], w[18] - x7[1], w[19] - x7[2], w[20]
+        if np.sqrt(ux * ux + uy * uy + uz * uz) + br < d0:
+            continue
+        if _sd(w[17], w[18], w[19], br + margin + 1e-12, sh, ed, ch, gp, gi, bx) - margin > br:
+            continue
+        n = _push_root(w, work, 0)
+        while n > 0:
+            n -= 1
+            c[:] = work[n]
+            _cell(w, c, out)
+            cells += 1
+            d = _sd(out[0], out[1], out[2], out[4] + margin + 1e-12, sh, ed, ch, gp, gi,
+                    bx) - margin
+            if d <= out[3]:
+                stats[1] += cells
+                return True
+            if d > out[4]:
+                continue
+            if out[4] - out[3] < tol or cells > max_cells or n + 2 > work.shape[0]:
+                stats[1] += cells
+                if out[4] - out[3] >= tol:
+                    stats[2] += 1
+                return True
+            n = _split(work, n, c, int(out[5]))
+    stats[1] += cells
+    return False
+
+
+@njit(cache=True)
+def hits_batch(poses, rows, solid, params, sh, ed, ch, gp, gi, bx, refs, stats, work):
+    """:func:`hits_one` of every row of ``poses`` (N, 7)."""
+    flags = np.zeros(poses.shape[0], dtype=np.bool_)
+    for k in range(poses.shape[0]):
+        flags[k] = hits_one(poses[k], rows, solid, params, sh, ed, ch, gp, gi, bx, refs, stats,
+                            work)
+    return flags
+
+
+@njit(cache=True)
+def _grad(x, y, z, sh, ed, ch, gp, gi, bx):
+    e = 1e-7
+    gx = (_sd(x + e, y, z, BIG, sh, ed, ch, gp, gi, bx)
+          - _sd(x - e, y, z, BIG, sh, ed, ch, gp, gi, bx))
+    gy = (_sd(x, y + e, z, BIG, sh, ed, ch, gp, gi, bx)
+          - _sd(x, y - e, z, BIG, sh, ed, ch, gp, gi, bx))
+    gz = (_sd(x, y, z + e, BIG, sh, ed, ch, gp, gi, bx)
+          - _sd(x, y, z - e, BIG, sh, ed, ch, gp, gi, bx))
+    n = np.sqrt(gx * gx + gy * gy + gz * gz)
+    if n == 0.0:
+        return 0.0, 0.0, 1.0
+    return gx / n, gy / n, gz / n
+
+
+@njit(cache=True)
+def _heap_push(keys, cells, n, key, c):
+    """Push ``(key, c)`` onto the min-heap of ``n`` entries; returns the new size."""
+    i = n
+    while i > 0:
+        parent = (i - 1) // 2
+        if keys[parent] <= key:
+            break
+        keys[i] = keys[parent]
+        cells[i, :] = cells[parent]
+        i = parent
+    keys[i] = key
+    cells[i, :] = c
+    return n + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys, cells, n, c):
+    """Pop the smallest entry into ``c`` (returns its key); the heap then has n - 1."""
+    top = keys[0]
+    c[:] = cells[0]
+    n -= 1
+    key, i = keys[n], 0
+    while True:
+        j = 2 * i + 1
+        if j >= n:
+            break
+        if j + 1 < n and keys[j + 1] < keys[j]:
+            j += 1
+        if keys[j] >= key:
+            break
+        keys[i] = keys[j]
+        cells[i, :] = cells[j]
+        i = j
+    keys[i] = key
+    cells[i, :] = cells[n]
+    return top
+
+
+@njit(cache=True)
+def _best_first(x7, rows, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells):
+    """Best-first bounds ``(lower, upper)`` of the minimum of ``sd`` over the union of
+    ``rows`` at pose ``x7``: pop the cell of least lower bound ``sd(c) - r_out``; stop
+    when it is within ``tol`` of the best point value, or when ``max_cells`` cells or the
+    heap are spent (then the least lower bound left is returned). ``cells`` rows are
+    ``(row index, ranges)``. Balls (SEG, ARC rows) are not split inside: where one dips
+    into an obstacle, the upper bound is the value at the point ``r`` deep along
+    ``-grad sd`` (exact at a flat face), the lower bound ``sd(c) - r``."""
+    m = np.empty((3, 3))
+    _pose_matrix(x7, m)
+    world = np.empty((rows.shape[0], ROW))
+    out = np.empty(6)
+    c = np.zeros(8)
+    upper = BIG
+    n = 0
+    cap = keys.shape[0] - 2
+    for i in range(rows.shape[0]):
+        _world_row(rows[i], m, x7, world[i])
+        _push_root(world[i], cells[n:n + 1, 1:], 0)
+        cells[n, 0] = i
+        db = _sd(world[i, 17], world[i, 18], world[i, 19], BIG, sh, ed, ch, gp, gi, bx)
+        n = _heap_push(keys, cells, n, db - world[i, 20], cells[n].copy())
+    spent = 0
+    final = BIG  # least lower bound of the cells refined to tol
+    while n > 0:
+        if keys[0] >= upper - tol or spent >= max_cells or n >= cap:
+            return min(final, keys[0], upper), upper, spent
+        _heap_pop(keys, cells, n, c)
+        n -= 1
+        w = world[int(c[0])]
+        _cell(w, c[1:], out)
+        spent += 1
+        d = _sd(out[0], out[1], out[2], BIG, sh, ed, ch, gp, gi, bx)
+        if d >= out[3]:
+            up = d - out[3]
+        else:  # a ball that dips in: a point deeper in it, along -grad sd
+            gx, gy, gz = _grad(out[0], out[1], out[2], sh, ed, ch, gp, gi, bx)
+            r = out[3]
+            up = min(d, _sd(out[0] - r * gx, out[1] - r * gy, out[2] - r * gz, BIG, sh, ed, ch,
+                            gp, gi, bx))
+        upper = min(upper, up)
+        if out[4] - out[3] <= tol:
+            final = min(final, d - out[4])
+            continue
+        dim = int(out[5]) + 1
+        mid = 0.5 * (c[dim] + c[dim + 1])
+        for half in range(2):
+            child = c.copy()
+            if half == 0:
+                child[dim + 1] = mid
+            else:
+                child[dim] = mid
+            _cell(w, child[1:], out)
+            dc = _sd(out[0], out[1], out[2], BIG, sh, ed, ch, gp, gi, bx)
+            spent += 1
+            if dc >= out[3]:
+                upper = min(upper, dc - out[3])
+            n = _heap_push(keys, cells, n, dc - out[4], child)
+    return min(final, upper), upper, spent
+
+
+@njit(cache=True)
+def clearance_one(x7, rows, solid, sh, ed, ch, gp, gi, bx, refs, keys, cells, tol, max_cells):
+    """Certified bounds ``(lower, upper)`` of ``min over the object of sd`` at ``x7``
+    (m; negative: the depth of the deepest object point in an obstacle), and the cells
+    spent. The object's boundary decides where it is free (outside the obstacles the
+    distance has no minimum inside the object), its solid rows where it is not."""
+    lo, up, spent = _best_first(x7, rows, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells)
+    if lo > 0.0:
+        m = np.empty((3, 3))
+        _pose_matrix(x7, m)
+        inside = False
+        for k in range(refs.shape[0]):
+            ox, oy, oz = refs[k, 0] - x7[0], refs[k, 1] - x7[1], refs[k, 2] - x7[2]
+            if _contains(m[0, 0] * ox + m[1, 0] * oy + m[2, 0] * oz,
+                         m[0, 1] * ox + m[1, 1] * oy + m[2, 1] * oz,
+                         m[0, 2] * ox + m[1, 2] * oy + m[2, 2] * oz, solid):
+                inside = True
+        if not inside:
+            return lo, up, spent
+    lo2, up2, spent2 = _best_first(x7, solid, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells)
+    return lo2, min(up, up2), spent + spent2
+
+
+@njit(cache=True)
+def clearance_batch(poses, rows, solid, sh, ed, ch, gp, gi, bx, refs, keys, cells, tol, max_cells):
+    out = np.empty((poses.shape[0], 3))
+    for k in range(poses.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2] = clearance_one(
+            poses[k], rows, solid, sh, ed, ch, gp, gi, bx, refs, keys, cells, tol, max_cells)
+    return out
+
+
+@njit(cache=True)
+def sd_points(points, sh, ed, ch, gp, gi, bx):
+    """The obstacles' exact signed distance at ``points`` (N, 3) (m)."""
+    out = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        out[k] = _sd(points[k, 0], points[k, 1], points[k, 2], BIG, sh, ed, ch, gp, gi, bx)
+    return out
+
+
+# ----------------------------------------------------------------------------- adapter
+
+
+class SdfCollision:
+    """:class:`sfx.problem.Collision` of a rigid object (``pieces``, body frame, origin
+    at the centre of mass) among solids of revolution and boxes, exact to ``tolerance``.
+
+    Parameters
+    ----------
+    pieces : the object's pieces (:data:`Piece`), body frame, m.
+    solids : :class:`Revolution` obstacles.
+    boxes : :class:`sfx.geometry.Box` obstacles (their poses in the world frame).
+    tolerance : undecided cells with ``r_out - r_in`` below it count as collisions (m).
+    max_cells : cells per query beyond which a query counts as a collision.
+    margin : the obstacles are grown by this much (m; 0: the exact test).
+
+    Configurations are ``x = [px, py, pz, qx, qy, qz, qw]`` of the body origin in the
+    obstacles' frame. Edges are checked by sampling: :meth:`motion_free` returns None.
+    """
+
+    def __init__(self, pieces: Sequence[Piece], solids: Sequence[Revolution] = (),
+                 boxes: Sequence[Box] = (), *, tolerance: float = 1e-6,
+                 max_cells: int = 200_000, margin: float = 0.0) -> None:
+        self.pieces = tuple(pieces)
+        if not self.pieces:
+            raise InvalidConfig("pieces", [], "at least one piece")
+        self.solids, self.boxes = tuple(solids), tuple(boxes)
+        if not self.solids and not self.boxes:
+            raise InvalidConfig("solids/boxes", (), "at least one obstacle")
+        if not (isinstance(tolerance, float | int) and math.isfinite(tolerance)
+                and tolerance > 0):
+            raise InvalidConfig("tolerance", tolerance, "a positive length (m)")
+        if not (isinstance(max_cells, int) and max_cells > 0):
+            raise InvalidConfig("max_cells", max_cells, "a positive integer")
+        if not (isinstance(margin, float | int) and math.isfinite(margin) and margin >= 0):
+            raise InvalidConfig("margin", margin, "a length >= 0 (m)")
+        self.rows = piece_rows(self.pieces, surfaces=True)
+        self.solid_rows = piece_rows(self.pieces)
+        self.obstacles = _obstacles(self.solids, self.boxes)
+        self.bound = float(np.max(np.linalg.norm(self.rows[:, 17:20], axis=1)
+                                  + self.rows[:, 20]))
+        self.tolerance, self.max_cells, self.margin = float(tolerance), max_cells, float(margin)
+        self.params = np.array([tolerance, float(max_cells), margin, self.bound])
+        self.stats = np.zeros(4, dtype=np.int64)
+        """queries, cells evaluated, queries cut by ``max_cells`` (counted as collisions)."""
+        self.work = np.zeros((MAX_STACK + 2, 7))
+        self._heap: tuple[np.ndarray, np.ndarray] | None = None
+        self.clearance_cells = np.zeros(0, dtype=np.int64)
+        features = [piece_feature(p) for p in self.pieces]
+        features += [s.thickness() for s in self.solids]
+        features += [2.0 * min(b.half_extents) for b in self.boxes]
+        self._min_feature = float(min(features))
+
+    # the protocol of sfx.problem.EscapeProblem
+    @property
+    def n_queries(self) -> int:
+        return int(self.stats[0])
+
+    @property
+    def min_feature(self) -> float:
+        """Smallest feature of obstacles and object (m): sets the checking resolution."""
+        return self._min_feature
+
+    def in_collision(self, x: np.ndarray) -> np.ndarray:
+        """Collision flags (N,) of poses ``x`` (N, 7) (or one pose (7,))."""
+        x = np.asarray(x, dtype=np.float64)
+        if x.ndim == 1:
+            x = x.reshape(1, -1)
+        if x.ndim != 2 or x.shape[1] < 7:
+            raise InvalidConfig("x", f"shape {x.shape}", "(N, 7) poses [x, y, z, qx, qy, qz, qw]")
+        if x.shape[1] != 7 or not x.flags.c_contiguous:
+            x = np.ascontiguousarray(x[:, :7])
+        return hits_batch(x, *self.arrays())
+
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> None:
+        return None
+
+    def close(self) -> None:
+        """Nothing to release (no simulator behind it)."""
+
+    # beyond the protocol
+    def arrays(self) -> tuple:
+        """The arguments that follow ``x7`` in :func:`hits_one`."""
+        return (self.rows, self.solid_rows, self.params, *self.obstacles, self.stats,
+                self.work)
+
+    def clearance(self, x: np.ndarray, tol: float = 1e-6,
+                  max_cells: int = 1_000_000) -> np.ndarray:
+        """Certified ``[lower, upper]`` (N, 2) of the object's signed distance to the
+        obstacles at poses ``x`` (N, 7) (m; negative: depth of the deepest object point
+        inside an obstacle), refined best-first to ``tol`` (m) or until ``max_cells``
+        cells per pose (or :data:`HEAP` open cells) are spent. The margin is not applied;
+        :attr:`clearance_cells` holds the cells spent per pose."""
+        x = np.ascontiguousarray(np.atleast_2d(np.asarray(x, dtype=np.float64))[:, :7])
+        if self._heap is None:
+            self._heap = (np.empty(HEAP), np.empty((HEAP, 8)))
+        out = clearance_batch(x, self.rows, self.solid_rows, *self.obstacles, *self._heap,
+                              float(tol), float(max_cells))
+        self.clearance_cells = out[:, 2].astype(np.int64)
+        return out[:, :2]
+
+    def sd(self, points: np.ndarray) -> np.ndarray:
+        """The obstacles' signed distance at world points (N, 3) (m)."""
+        p = np.ascontiguousarray(np.atleast_2d(np.asarray(points, dtype=np.float64)))
+        return sd_points(p, *self.obstacles[:6])
+
+    def with_margin(self, margin: float) -> SdfCollision:
+        """The same test with the obstacles grown by ``margin`` (m)."""
+        other = copy.copy(self)
+        other.margin = float(margin)
+        other.params = self.params.copy()
+        other.params[2] = margin
+        other.stats = np.zeros(4, dtype=np.int64)
+        other.work = np.zeros_like(self.work)
+        other._heap = None
+        return other
+
+    def kernel(self):
+        """``(hits_one, arrays)``: ``hits_one(x7, *arrays) -> bool`` (see :func:`kernel`)."""
+        return kernel(self)
+
+
+_OBSTACLE_CACHE: dict = {}
+
+
+def _obstacles(solids: tuple[Revolution, ...], boxes: tuple[Box, ...]) -> tuple:
+    """:func:`obstacle_rows`, cached per set of obstacles (the edge grids take ~0.1 s)."""
+    key = (tuple((s.polygon.tobytes(), s.pose) for s in solids), boxes)
+    if key not in _OBSTACLE_CACHE:
+        if len(_OBSTACLE_CACHE) > 32:
+            _OBSTACLE_CACHE.clear()
+        _OBSTACLE_CACHE[key] = obstacle_rows(solids, boxes)
+    return _OBSTACLE_CACHE[key]
+
+
+def kernel(test: SdfCollision):
+    """The compiled per-configuration test and its arguments:
+    ``fn(x7, *arrays) -> bool`` for compiled callers (numba functions take ``fn`` as a
+    first-class function). The arguments include ``test``'s statistics and scratch space:
+    one caller at a time."""
+    return hits_one, test.arrays()
+
+
+def least_lift(test: SdfCollision, x: np.ndarray, clearance: float = 1e-5,
+               tol: float = 1e-7, max_lift: float = 1.0) -> float:
+    """Smallest lift along +z (m, rounded up to ``tol``) at which the object at pose
+    ``x`` clears the obstacles by ``clearance`` (m): bisection on the exact test with the
+    obstacles grown by ``clearance``; 0 if ``x`` already has that clearance, ``inf`` if no
+    lift up to ``max_lift`` (m) frees it (bracketed by doubling from 0.1 mm). It is the
+    least lift if the colliding lifts form one interval from 0."""
+    return least_shift(test, x, np.array([0.0, 0.0, 1.0]), clearance, tol, max_lift)
+
+
+def least_shift(test: SdfCollision, x: np.ndarray, direction: np.ndarray,
+                clearance: float = 1e-5, tol: float = 1e-7, max_shift: float = 1.0) -> float:
+    """:func:`least_lift` along a unit ``direction`` (3,)."""
+    x = np.asarray(x, dtype=float)[:7]
+    u = np.asarray(direction, float) / np.linalg.norm(direction)
+    grown = test.with_margin(test.margin + clearance)
+
+    def hit(t: float) -> bool:
+        y = x.copy()
+        y[:3] += t * u
+        return bool(grown.in_collision(y[None])[0])
+
+    if not hit(0.0):
+        return 0.0
+    lo, hi = 0.0, min(1e-4, max_shift)
+    while hit(hi):
+        if hi >= max_shift:
+            return math.inf
+        lo, hi = hi, min(2.0 * hi, max_shift)
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if hit(mid):
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+def least_translation(test: SdfCollision, x: np.ndarray, clearance: float = 1e-5,
+                      n_directions: int = 400, tol: float = 1e-7,
+                      max_shift: float = 0.02) -> np.ndarray:
+    """The shortest translation (3,) (m) among ``n_directions`` directions of the upper
+    half sphere (a Fibonacci lattice, z >= 0, with +z and the four horizontal axes) at
+    which the object at ``x`` clears the obstacles by ``clearance`` (m); zeros if it
+    already does. Each direction is bisected as in :func:`least_shift` once it frees the
+    object within the best length so far."""
+    k = np.arange(n_directions) + 0.5
+    z = k / n_directions
+    phi = math.pi * (3.0 - math.sqrt(5.0)) * k
+    r = np.sqrt(1.0 - z * z)
+    dirs = np.vstack([[[0, 0, 1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]],
+                      np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)])
+    x = np.asarray(x, dtype=float)[:7]
+    grown = test.with_margin(test.margin + clearance)
+    if not grown.in_collision(x[None])[0]:
+        return np.zeros(3)
+    best, best_dir = max_shift, None
+    for u in dirs:
+        y = x.copy()
+        y[:3] += best * u
+        if grown.in_collision(y[None])[0]:
+            continue
+        t = least_shift(test, x, u, clearance, tol, best)
+        if t <= best:
+            best, best_dir = t, u
+    if best_dir is None:
+        raise InvalidConfig("max_shift", max_shift,
+                            f"a translation that frees the pose {x.tolist()}")
+    return best * best_dir
