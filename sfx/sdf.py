@@ -1254,13 +1254,17 @@ def kernel(test: SdfCollision):
     return hits_one, test.arrays()
 
 
+SCAN_STEP = 1e-4
+"""Step (m) of the scan for the first freeing shift (:func:`least_shift`)."""
+
+
 def least_lift(test: SdfCollision, x: np.ndarray, clearance: float = 1e-5,
                tol: float = 1e-7, max_lift: float = 1.0) -> float:
     """Smallest lift along +z (m, rounded up to ``tol``) at which the object at pose
-    ``x`` clears the obstacles by ``clearance`` (m): bisection on the exact test with the
-    obstacles grown by ``clearance``; 0 if ``x`` already has that clearance, ``inf`` if no
-    lift up to ``max_lift`` (m) frees it (bracketed by doubling from 0.1 mm). It is the
-    least lift if the colliding lifts form one interval from 0."""
+    ``x`` clears the obstacles by ``clearance`` (m): the exact test with the obstacles
+    grown by ``clearance``, scanned upward in steps of :data:`SCAN_STEP` and bisected in
+    the first free step (a free window narrower than a step can be missed); 0 if ``x``
+    already has that clearance, ``inf`` if no lift up to ``max_lift`` (m) frees it."""
     return least_shift(test, x, np.array([0.0, 0.0, 1.0]), clearance, tol, max_lift)
 
 
@@ -1278,11 +1282,14 @@ def least_shift(test: SdfCollision, x: np.ndarray, direction: np.ndarray,
 
     if not hit(0.0):
         return 0.0
-    lo, hi = 0.0, min(1e-4, max_shift)
-    while hit(hi):
+    lo = 0.0
+    while True:
+        hi = min(lo + SCAN_STEP, max_shift)
+        if not hit(hi):
+            break
         if hi >= max_shift:
             return math.inf
-        lo, hi = hi, min(2.0 * hi, max_shift)
+        lo = hi
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         if hit(mid):
@@ -1298,8 +1305,8 @@ def least_translation(test: SdfCollision, x: np.ndarray, clearance: float = 1e-5
     """The shortest translation (3,) (m) among ``n_directions`` directions of the upper
     half sphere (a Fibonacci lattice, z >= 0, with +z and the four horizontal axes) at
     which the object at ``x`` clears the obstacles by ``clearance`` (m); zeros if it
-    already does. Each direction is bisected as in :func:`least_shift` once it frees the
-    object within the best length so far."""
+    already does. Each direction that frees the object within the best length so far is
+    scanned and bisected as in :func:`least_shift`."""
     k = np.arange(n_directions) + 0.5
     z = k / n_directions
     phi = math.pi * (3.0 - math.sqrt(5.0)) * k

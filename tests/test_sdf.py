@@ -421,3 +421,41 @@ def test_bad_inputs_name_the_field():
         SdfCollision([Ball((0, 0, 0), 0.01)], boxes=[Box((1, 1, 1))], tolerance=-1.0)
     with pytest.raises(InvalidConfig, match="x"):
         SdfCollision([Ball((0, 0, 0), 0.01)], boxes=[Box((1, 1, 1))]).in_collision(np.zeros(3))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "band"), [
+    ("tennis_ball", 5e-5), ("tape_roll", 5e-5), ("glue_stick", 5e-5), ("banana", 2e-3),
+    ("torus_45", 1e-3), ("torus_120", 1e-3)])
+def test_pybullet_disagrees_only_near_contact(name, band):
+    """pybullet (the shell as a concave mesh of 96 azimuths, the object's sim_shapes)
+    against the exact test in bowl S, at random poses in the bowl and near the start:
+    they disagree only where the exact clearance is within ``band`` of contact (mesh
+    chords 0.04 mm inside the surface; the banana's capsules and the torus's capsule
+    chain are approximations by up to ~1.5 / 0.5 mm)."""
+    from sfx.bowls.geometry import bowl_world, free_start
+    from sfx.collision import RigidCollision
+
+    f = facts.load()
+    bowl, obj = f.bowls["S"], make_object(name)
+    rng = np.random.default_rng(7)
+    poses = _poses(rng, bowl, obj, 300)
+    start = free_start(name, "S").pose
+    near = np.tile(start, (300, 1))
+    near[:, :3] += rng.normal(0, 2e-3, (300, 3))
+    turn = Rotation.from_rotvec(rng.normal(0, 0.05, (300, 3)))
+    near[:, 3:] = (turn * Rotation.from_quat(start[3:])).as_quat()
+    poses = np.vstack([poses, near])
+    exact = bowl_collision(bowl, obj)
+    world = bowl_world(bowl)
+    try:
+        flags_pb = RigidCollision(world, obj.model()).in_collision(poses)
+    finally:
+        world.close()
+    flags = exact.in_collision(poses)
+    differ = flags != flags_pb
+    assert differ.mean() < 0.05
+    if differ.any():
+        c = exact.clearance(poses[differ], tol=1e-5, max_cells=200_000)
+        assert np.all(c[:, 0] < band), c
+        assert np.all(c[:, 1] > -band), c

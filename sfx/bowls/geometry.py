@@ -184,17 +184,24 @@ def free_start(obj: str, bowl: str, clearance: float = 1e-5,
 def escape_problem(obj: str, bowl: str, clearance: float = 1e-5,
                    facts: Facts | None = None, **kwargs) -> EscapeProblem:
     """The escape problem of ``obj`` from its freed start pose in ``bowl`` (E = m g z of
-    the centre of mass, Sec. III): the exact collision test, position bounds
-    ``x, y in [-0.25, 0.25]``, ``z in [-0.15, 0.3]`` m, and the goal box ``H`` of every
-    position below ``-(radius + 1 mm)``, any orientation (Sec. IV), under every obstacle
-    (the bowl's lowest point is z = 0). ``kwargs`` go to :class:`SdfCollision`."""
+    the centre of mass, Sec. III) with the exact collision test.
+
+    Bounds (m): ``|x|, |y| <= w`` with ``w`` = the bowl's widest radius + the object's
+    bounding radius + 2 cm (the object clears the bowl sideways), ``z`` from
+    ``-(radius + 2 cm)`` to the crest + 2 radius + 2 cm (every escape over the rim needs
+    less). Goal ``H`` (Sec. IV): every position of the bounds with ``z <= -(radius +
+    1 mm)``, any orientation: the object lies wholly below the bowl's lowest point (z =
+    0). ``kwargs`` go to :class:`SdfCollision`.
+    """
     f = facts if facts is not None else load()
     item = make_object(obj, f)
     start = free_start(obj, bowl, clearance, f)
-    test = bowl_collision(f.bowls[bowl], item, **kwargs)
-    low, high = np.array([-0.25, -0.25, -0.15]), np.array([0.25, 0.25, 0.3])
-    top = -(item.radius + 1e-3)
-    goal = GoalRegion((-0.25, -0.25, -0.15), (0.25, 0.25, top))
+    b = f.bowls[bowl]
+    test = bowl_collision(b, item, **kwargs)
+    w = b.widest[0] + item.radius + 0.02
+    low = np.array([-w, -w, -(item.radius + 0.02)])
+    high = np.array([w, w, b.crest[1] + 2 * item.radius + 0.02])
+    goal = GoalRegion(tuple(low), (w, w, -(item.radius + 1e-3)))
     return EscapeProblem(model=item.model(), collision=test, low=low, high=high,
                          start=start.pose, goal=goal,
                          resolution=default_resolution(test.min_feature),

@@ -25,9 +25,12 @@ in the meshes. Metres, kilograms.
   86.5 mm centreline, 134.5 mm tip to tip and a 30.7 mm section symmetric about the
   centreline (the mesh's tips must curl further in); the 23.6 mm height is the mesh's
   two printed halves, not quite flat. The exponent 4 gives a body that is full over most
-  of its length, like the mesh: its volume (66 cm^3) gives 32 g at 0.49 g/cm^3, as the
-  printed tori (0.475 g/cm^3), and its centre of mass lies 80.6 mm from the centre of
-  curvature (the facts' start pose places the mesh's 79 mm from it).
+  of its length, like the mesh: its volume (64.4 cm^3) gives 32 g at 0.50 g/cm^3, close
+  to the printed tori's 0.475 g/cm^3, and its centre of mass lies 80.3 mm from the centre
+  of curvature (the facts' start pose places the mesh's about 79 mm from it). Where the
+  authors' banana touches the plate's corner at its start poses, this one reaches 1.7 mm
+  (S, M) / 2.1 mm (L) into the plate: :func:`sfx.bowls.geometry.free_start` moves it
+  out by the shortest translation (no lift frees it from a vertical face).
 * ``torus_45/60/90/120``: a solid torus (centre-circle and tube radius from the facts)
   about body z with the sector ``cut_deg`` removed by two radial planes through the axis
   (**flat** cut faces: :class:`sfx.sdf.TorusSector`), the gap centred at
@@ -295,7 +298,11 @@ def _banana(mass: float, length: float, bend: float, width: float,
         pts = (bend + side * d)[:, None] * out
         for k in range(len(rho) - 1):
             a, b = pts[k], pts[k + 1]
-            sim.append(Capsule(0.5 * (rho[k] + rho[k + 1]), float(np.linalg.norm(b - a)),
+            rc = 0.5 * (rho[k] + rho[k + 1])
+            e = (b - a) / np.linalg.norm(b - a)
+            # a capsule of the mean radius, its ends pulled in not to poke past the balls
+            a, b = a + max(rc - rho[k], 0.0) * e, b - max(rc - rho[k + 1], 0.0) * e
+            sim.append(Capsule(rc, float(np.linalg.norm(b - a)),
                                pose=Pose(tuple(0.5 * (a + b)), quat_from_z_to(b - a))))
     sim = [_shift_shape(s, shift) for s in sim]
     radius = max(max(np.linalg.norm(p.a) + p.ra, np.linalg.norm(p.b) + p.rb) for p in body)
@@ -317,7 +324,11 @@ def integrate(pieces: list[Piece] | tuple[Piece, ...], step: float
                      rows[seg, 1:4] + rows[seg, 7:8], rows[seg, 4:7] + rows[seg, 8:9]])
     lo[seg], hi[seg] = ends.min(0), ends.max(0)
     lo, hi = lo.min(0), hi.max(0)
-    axes = [np.arange(lo[k] + 0.5 * step, hi[k], step) for k in range(3)]
+    # a grid centred on the box: a shape symmetric about its box centre integrates to a
+    # symmetric set of points
+    n = np.ceil((hi - lo) / step).astype(int)
+    axes = [0.5 * (lo[k] + hi[k]) + (np.arange(n[k]) - 0.5 * (n[k] - 1)) * step
+            for k in range(3)]
     gy, gz = np.meshgrid(axes[1], axes[2], indexing="ij")
     plane = np.stack([np.zeros(gy.size), gy.ravel(), gz.ravel()], 1)
     n, first, second = 0, np.zeros(3), np.zeros((3, 3))
