@@ -23,11 +23,12 @@ The object is a union of pieces in its body frame (origin at the centre of mass)
   axis (flat cut faces): balls of the tube radius swept along the centre arc where they
   stay between the cut planes, and two solid end zones at the cuts.
 
-Each piece is parametrised (segment and arc parameter, or polar cylinder / torus
-coordinates) and its cells are bounded by balls: a cell with centre ``c`` carries an
-inner radius ``r_in`` (the ball ``B(c, r_in)`` lies in the piece; 0 for solid cells,
-whose centre lies in the piece) and an outer radius ``r_out`` (``B(c, r_out)`` contains
-the cell). Branch and bound (certified because ``sd`` is 1-Lipschitz):
+Each piece is parametrised (segment and arc parameter; polar cylinder and torus
+coordinates for the solid zones; arclength along a profile and azimuth for their boundary
+surfaces) and its cells are bounded by balls: a cell with centre ``c`` carries an inner
+radius ``r_in`` (the ball ``B(c, r_in)`` lies in the piece; 0 for solid and surface
+cells, whose centre lies in the piece) and an outer radius ``r_out`` (``B(c, r_out)``
+contains the cell). Branch and bound (certified because ``sd`` is 1-Lipschitz):
 
 * ``sd(c) <= r_in``: collision (a point of the piece has ``sd <= 0``; contact counts);
 * ``sd(c) > r_out``: the cell is free;
@@ -35,12 +36,28 @@ the cell). Branch and bound (certified because ``sd`` is 1-Lipschitz):
   is called a collision (the object is then within ``tolerance`` of an obstacle), as is a
   query that needs more than ``max_cells`` cells (counted in :attr:`SdfCollision.stats`).
 
-So "free" is always certified, "collision" is certified up to ``tolerance`` (default
-1e-6 m). The object's bounding sphere and each piece's bounding ball are tested first;
-the ball ``B(com, sd(com))`` is obstacle-free and clears every piece inside it. The same
-cells give :meth:`SdfCollision.clearance`: certified lower and upper bounds of
-``min over the object of sd`` (the distance to the obstacles; negative: the depth of the
-object's deepest point inside them).
+The collision test (:func:`hits_one`) refines only boundaries: the swept balls whole,
+and of each solid zone its boundary surface (a cylinder zone's side and end discs as one
+surface of revolution of a profile polyline; a torus end zone's cut disc and tube as one
+surface, so that cells span the edges where contacts happen). An object meets the
+obstacles iff a boundary does, or it lies inside an obstacle (then the first cell's
+centre does), or an obstacle lies inside it (a reference point of each obstacle whose
+bounding ball fits in the object's is tested for containment). So "free" is always
+certified, "collision" is certified up to ``tolerance`` (default 1e-6 m). The object's
+bounding sphere and each row's bounding ball are tested first; the ball
+``B(com, sd(com))`` is obstacle-free and clears every row inside it.
+
+:meth:`SdfCollision.clearance` gives certified lower and upper bounds of ``min over the
+object of sd`` (the distance to the obstacles; negative: the depth of the object's
+deepest point inside them) by a best-first search over the same cells: the boundary
+where the object is free (the distance has no minimum inside it), the solid zones where
+it is not.
+
+Measured in the bowls (``tests/test_sdf.py``): flags agree with a brute-force oracle on
+thousands of poses per object outside its 1 mm sampling band; per query 3-50 us at random
+poses in a bowl and 3-400 us within 2 mm of the authors' start poses, where pybullet on a
+revolved concave mesh takes 0.1-7 ms; coaxial line contacts (a torus resting on the
+wall all around) cost up to ~40 ms at 10 um clearance.
 
 Everything per configuration runs in one compiled call (numba, no Python per piece);
 :func:`kernel` hands the per-configuration function and its arrays to compiled callers.
@@ -884,9 +901,9 @@ def hits_one(x7, rows, solid, params, sh, ed, ch, gp, gi, bx, refs, stats, work)
     """Whether the object at pose ``x7`` ``[x, y, z, qx, qy, qz, qw]`` (its body origin)
     touches or penetrates the obstacles grown by ``params[2]`` (m).
 
-    ``obj``: ``(surface rows, solid rows)`` of :func:`piece_rows`; ``params``: tolerance
+    ``rows``, ``solid``: the surface and solid rows of :func:`piece_rows`; ``params``: tolerance
     (m), max cells per query, margin (m), the object's bounding radius about its origin
-    (m); ``ob``: :func:`obstacle_rows`; ``stats`` (int64): queries, cells, capped
+    (m); ``sh .. refs``: :func:`obstacle_rows`; ``stats`` (int64): queries, cells, capped
     queries; ``work``: scratch (>= :data:`MAX_STACK` + 2, 7).
 
     The object collides iff a boundary surface of one of its pieces meets the obstacles
