@@ -459,3 +459,45 @@ def test_pybullet_disagrees_only_near_contact(name, band):
         c = exact.clearance(poses[differ], tol=1e-5, max_cells=200_000)
         assert np.all(c[:, 0] < band), c
         assert np.all(c[:, 1] > -band), c
+
+
+def test_coaxial_contacts_are_decided_exactly_and_cheaply():
+    """A torus (cut or whole) and the tape roll lying level and centred on bowl S's axis
+    touch the shell all around a circle. Their exact clearance is a 2D one: the tube's
+    section circle (the tape's section rectangle) against the profile polygon. 3 um above
+    and below it the flags are right, in few cells (the projected (r, z) bounds)."""
+    f = facts.load()
+    bowl = f.bowls["S"]
+    oracle = Oracle(bowl)
+    oracle.boxes = np.zeros((0, 6))  # the shell alone (the tape would sit on the plate)
+    shell = shell_solid(bowl)
+    torus = make_object("torus_45")
+    big, a = torus.dims["centre_radius"], torus.dims["tube_radius"]
+    ring = TorusSector(big, a, 0.0, 2 * math.pi)
+    tape = make_object("tape_roll")
+    psi = np.linspace(0, 2 * np.pi, 20001)
+    for name, pieces, section, centre in (
+            ("full torus", [ring], lambda z: np.column_stack(
+                [big + a * np.cos(psi), np.zeros_like(psi), z + a * np.sin(psi)]), (0, 0)),
+            ("cut torus", torus.pieces, lambda z: np.column_stack(
+                [big + a * np.cos(psi), np.zeros_like(psi), z + a * np.sin(psi)]),
+             -torus.dims["centroid_offset"] * np.array(
+                 [math.cos(math.radians(torus.dims["gap_azimuth_deg"])),
+                  math.sin(math.radians(torus.dims["gap_azimuth_deg"]))])),
+            ("tape", tape.pieces, lambda z: np.column_stack(
+                [np.linspace(0, 0.02685, 20001), np.zeros(20001),
+                 np.full(20001, z - 0.00998)]), (0, 0))):
+        test = SdfCollision(pieces, [shell])
+        # the height at which the section, lowered from above, touches the profile
+        hi = 0.06
+        while oracle.sd(section(hi - 5e-4)).min() > 0:
+            hi -= 5e-4
+        lo = hi - 5e-4
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if oracle.sd(section(mid)).min() <= 0 else (lo, mid)
+        for dz, hit in ((3e-6, False), (-3e-6, True)):
+            x = np.array([*np.asarray(centre, float), hi + dz, 0, 0, 0, 1.0])
+            test.stats[:] = 0
+            assert test.in_collision(x)[0] == hit, (name, dz)
+            assert test.stats[1] < 3000, (name, int(test.stats[1]))
