@@ -53,11 +53,17 @@ deepest point inside them) by a best-first search over the same cells: the bound
 where the object is free (the distance has no minimum inside it), the solid zones where
 it is not.
 
-Measured in the bowls (``tests/test_sdf.py``): flags agree with a brute-force oracle on
-thousands of poses per object outside its 1 mm sampling band; per query 3-50 us at random
-poses in a bowl and 3-400 us within 2 mm of the authors' start poses, where pybullet on a
-revolved concave mesh takes 0.1-7 ms; coaxial line contacts (a torus resting on the
-wall all around) cost up to ~40 ms at 10 um clearance.
+Swept balls and surfaces also get a bound through each shell's (r, z) plane (the exact
+ranges of r^2 and z over the cell, :func:`_swept_bound`, :func:`_surface_bound`): a torus
+or disc turning about the bowl's own axis projects to its section there, so a contact
+all around the rim of a coaxial tube or disc is decided in a few hundred cells (the 3D
+ball bound alone needed tens of thousands at 10 um).
+
+Measured in the bowls (2 shared cores, loaded): flags agree with a brute-force oracle on
+thousands of poses per object outside its 1 mm sampling band (``tests/test_sdf.py``);
+per query 3-120 us at random poses in a bowl and 3-300 us within 2 mm of the authors'
+start poses, where pybullet on a revolved concave mesh takes 0.5-4 ms and 0.04-4 ms;
+0.3-0.8 us per cell.
 
 Everything per configuration runs in one compiled call (numba, no Python per piece);
 :func:`kernel` hands the per-configuration function and its arrays to compiled callers.
@@ -836,12 +842,22 @@ def _split(stack, n, c, dim):
 
 
 @njit(cache=True, inline="always")
-def _wave_range(p0, a, b, f0, f1):
-    """Range of ``p0 + a cos(f) + b sin(f)`` over ``[f0, f1]``."""
-    amp = np.sqrt(a * a + b * b)
-    v0, v1 = p0 + a * np.cos(f0) + b * np.sin(f0), p0 + a * np.cos(f1) + b * np.sin(f1)
+def _wave_cs(p0, a, b, f0, f1, c0, s0, c1, s1):
+    """Range of ``p0 + a cos(f) + b sin(f)`` over ``[f0, f1]``, given the cosines and
+    sines of the ends: the ends, and the extremes where the derivative
+    ``b cos f - a sin f`` changes sign inside (by the signs at the ends when the range is
+    shorter than pi, by the extremes' angles otherwise)."""
+    v0, v1 = p0 + a * c0 + b * s0, p0 + a * c1 + b * s1
     lo, hi = min(v0, v1), max(v0, v1)
+    amp = np.sqrt(a * a + b * b)
     if amp == 0.0:
+        return lo, hi
+    if f1 - f0 < np.pi:
+        g0, g1 = b * c0 - a * s0, b * c1 - a * s1
+        if g0 > 0.0 and g1 < 0.0:
+            hi = p0 + amp
+        elif g0 < 0.0 and g1 > 0.0:
+            lo = p0 - amp
         return lo, hi
     top = np.arctan2(b, a)  # the maximum; the minimum half a turn on
     if top + 2.0 * np.pi * np.ceil((f0 - top) / (2.0 * np.pi)) <= f1:
@@ -850,6 +866,12 @@ def _wave_range(p0, a, b, f0, f1):
     if bot + 2.0 * np.pi * np.ceil((f0 - bot) / (2.0 * np.pi)) <= f1:
         lo = p0 - amp
     return lo, hi
+
+
+@njit(cache=True, inline="always")
+def _wave_range(p0, a, b, f0, f1):
+    """Range of ``p0 + a cos(f) + b sin(f)`` over ``[f0, f1]``."""
+    return _wave_cs(p0, a, b, f0, f1, np.cos(f0), np.sin(f0), np.cos(f1), np.sin(f1))
 
 
 @njit(cache=True)
@@ -869,18 +891,28 @@ def _swept_bound(w, c, out, sh, ed, ch, gp, gi, bx):
     best = np.inf
     for k in range(sh.shape[0]):
         # the axis in the shell's frame: P + t D (SEG), P + U cos f + V sin f (ARC)
-        p = np.zeros(3)
-        u = np.zeros(3)
-        v = np.zeros(3)
-        for i in range(3):
-            for j in range(3):
-                rot = sh[k, 3 + 3 * j + i]
-                p[i] += rot * (w[1 + j] - sh[k, j])
-                if typ == SEG:
-                    u[i] += rot * (w[4 + j] - w[1 + j])
-                else:
-                    u[i] += rot * w[13] * w[4 + 3 * j]
-                    v[i] += rot * w[13] * w[5 + 3 * j]
+        p0 = p1 = p2 = u0 = u1 = u2 = v0 = v1 = v2 = 0.0
+        for j in range(3):
+            dj = w[1 + j] - sh[k, j]
+            p0 += sh[k, 3 + 3 * j] * dj
+            p1 += sh[k, 4 + 3 * j] * dj
+            p2 += sh[k, 5 + 3 * j] * dj
+            if typ == SEG:
+                ej = w[4 + j] - w[1 + j]
+                u0 += sh[k, 3 + 3 * j] * ej
+                u1 += sh[k, 4 + 3 * j] * ej
+                u2 += sh[k, 5 + 3 * j] * ej
+            else:
+                uj, vj = w[13] * w[4 + 3 * j], w[13] * w[5 + 3 * j]
+                u0 += sh[k, 3 + 3 * j] * uj
+                u1 += sh[k, 4 + 3 * j] * uj
+                u2 += sh[k, 5 + 3 * j] * uj
+                v0 += sh[k, 3 + 3 * j] * vj
+                v1 += sh[k, 4 + 3 * j] * vj
+                v2 += sh[k, 5 + 3 * j] * vj
+        p = (p0, p1, p2)
+        u = (u0, u1, u2)
+        v = (v0, v1, v2)
         if typ == SEG:
             z0, z1 = p[2] + t0 * u[2], p[2] + t1 * u[2]
             zlo, zhi = min(z0, z1), max(z0, z1)
@@ -933,25 +965,36 @@ def _proj_box(k, sh, w, alo, ahi, blo, bhi, f0, f1):
     ``f in [f0, f1]`` (o, u, v, n: the world row's origin and local axes): interval
     arithmetic on z and on r^2 written in harmonics of f, so that a set turning about
     the shell's own axis gives a box as thin as its section."""
-    o = np.zeros(3)
-    u = np.zeros(3)
-    v = np.zeros(3)
-    n = np.zeros(3)
-    for i in range(3):
-        for j in range(3):
-            rot = sh[k, 3 + 3 * j + i]
-            o[i] += rot * (w[1 + j] - sh[k, j])
-            u[i] += rot * w[4 + 3 * j]
-            v[i] += rot * w[5 + 3 * j]
-            n[i] += rot * w[6 + 3 * j]
-    glo, ghi = _wave_range(0.0, u[2], v[2], f0, f1)
+    o0 = o1 = o2 = u0 = u1 = u2 = v0 = v1 = v2 = n0 = n1 = n2 = 0.0
+    for j in range(3):
+        dj = w[1 + j] - sh[k, j]
+        r0, r1, r2 = sh[k, 3 + 3 * j], sh[k, 4 + 3 * j], sh[k, 5 + 3 * j]
+        o0 += r0 * dj
+        o1 += r1 * dj
+        o2 += r2 * dj
+        u0 += r0 * w[4 + 3 * j]
+        u1 += r1 * w[4 + 3 * j]
+        u2 += r2 * w[4 + 3 * j]
+        v0 += r0 * w[5 + 3 * j]
+        v1 += r1 * w[5 + 3 * j]
+        v2 += r2 * w[5 + 3 * j]
+        n0 += r0 * w[6 + 3 * j]
+        n1 += r1 * w[6 + 3 * j]
+        n2 += r2 * w[6 + 3 * j]
+    o, u, v, n = (o0, o1, o2), (u0, u1, u2), (v0, v1, v2), (n0, n1, n2)
+    c0, s0, c1, s1 = np.cos(f0), np.sin(f0), np.cos(f1), np.sin(f1)
+    d0, e0, d1, e1 = c0 * c0 - s0 * s0, 2.0 * s0 * c0, c1 * c1 - s1 * s1, 2.0 * s1 * c1
+    glo, ghi = _wave_cs(0.0, u[2], v[2], f0, f1, c0, s0, c1, s1)
     z1lo, z1hi = _imul(alo, ahi, glo, ghi)
     z2lo, z2hi = _imul(blo, bhi, n[2], n[2])
     zlo, zhi = o[2] + z1lo + z2lo, o[2] + z1hi + z2hi
     uu, vv, uv = u[0] ** 2 + u[1] ** 2, v[0] ** 2 + v[1] ** 2, u[0] * v[0] + u[1] * v[1]
-    elo, ehi = _wave_range(0.5 * (uu + vv), 0.5 * (uu - vv), uv, 2.0 * f0, 2.0 * f1)
-    oelo, oehi = _wave_range(0.0, o[0] * u[0] + o[1] * u[1], o[0] * v[0] + o[1] * v[1], f0, f1)
-    enlo, enhi = _wave_range(0.0, u[0] * n[0] + u[1] * n[1], v[0] * n[0] + v[1] * n[1], f0, f1)
+    elo, ehi = _wave_cs(0.5 * (uu + vv), 0.5 * (uu - vv), uv, 2.0 * f0, 2.0 * f1,
+                        d0, e0, d1, e1)
+    oelo, oehi = _wave_cs(0.0, o[0] * u[0] + o[1] * u[1], o[0] * v[0] + o[1] * v[1], f0, f1,
+                          c0, s0, c1, s1)
+    enlo, enhi = _wave_cs(0.0, u[0] * n[0] + u[1] * n[1], v[0] * n[0] + v[1] * n[1], f0, f1,
+                          c0, s0, c1, s1)
     nn, on, oo = n[0] ** 2 + n[1] ** 2, o[0] * n[0] + o[1] * n[1], o[0] ** 2 + o[1] ** 2
     a2lo, a2hi = _isq(alo, ahi)
     b2lo, b2hi = _isq(blo, bhi)
@@ -966,12 +1009,12 @@ def _proj_box(k, sh, w, alo, ahi, blo, bhi, f0, f1):
 
 
 @njit(cache=True)
-def _surface_bound(w, c, out, sh, ed, ch, gp, gi, bx):
-    """A lower bound of sd over a surface cell (REV or TEND row ``w``, cell ``c``):
-    for each shell the 2D distance at the centre of the cell's projected box
+def _surface_bound(w, w0, w1, f0, f1, cx, cy, cz, rout, sh, ed, ch, gp, gi, bx):
+    """A lower bound of sd over a surface cell (REV or TEND row ``w``, profile range
+    ``w0..w1``, azimuth ``f0..f1``; centre ``c`` and outer radius ``rout`` in 3D): for
+    each shell the 2D distance at the centre of the cell's projected box
     (:func:`_proj_box`) minus the box's half-diagonal; boxes: the 3D ball bound."""
     typ = int(w[0])
-    w0, w1, f0, f1 = c[1], c[2], c[3], c[4]
     best = np.inf
     for k in range(sh.shape[0]):
         if typ == REV:  # s and t ranges of the profile over [w0, w1]
@@ -1018,10 +1061,10 @@ def _surface_bound(w, c, out, sh, ed, ch, gp, gi, bx):
         val = _shell_sd(0.5 * (rlo + rhi), 0.5 * (zlo + zhi), k, sh, ed, ch, gp, gi, BIG)
         best = min(best, val - half)
     for j in range(bx.shape[0]):
-        dx, dy, dz = out[0] - bx[j, 0], out[1] - bx[j, 1], out[2] - bx[j, 2]
-        if np.sqrt(dx * dx + dy * dy + dz * dz) - bx[j, 15] - out[4] >= best:
+        dx, dy, dz = cx - bx[j, 0], cy - bx[j, 1], cz - bx[j, 2]
+        if np.sqrt(dx * dx + dy * dy + dz * dz) - bx[j, 15] - rout >= best:
             continue
-        best = min(best, _box_sd(out[0], out[1], out[2], j, bx) - out[4])
+        best = min(best, _box_sd(cx, cy, cz, j, bx) - rout)
     return best
 
 
@@ -1033,19 +1076,14 @@ def _surface_split(w, c, out, d, sh, ed, ch, gp, gi, bx):
     bound does not depend on its azimuth; near a box only the 3D bound counts)."""
     hu = 0.5 * (c[2] - c[1])
     ang = np.sqrt(max(out[4] * out[4] - hu * hu, 0.0)) if int(w[0]) == REV else out[4] - hu
-    tmp = c.copy()
-    o2 = out.copy()
-    gains = np.empty(2)
-    for k in range(2):
-        j = 1 + 2 * k
-        mid = 0.5 * (c[j] + c[j + 1])
-        tmp[:] = c
-        tmp[j] = tmp[j + 1] = mid
-        o2[4] = ang if k == 0 else hu  # r_out with that range collapsed
-        gains[k] = max(d - o2[4], _surface_bound(w, tmp, o2, sh, ed, ch, gp, gi, bx))
-    if gains[0] == gains[1]:
+    wm, fm = 0.5 * (c[1] + c[2]), 0.5 * (c[3] + c[4])
+    by_w = max(d - ang, _surface_bound(w, wm, wm, c[3], c[4], out[0], out[1], out[2], ang,
+                                       sh, ed, ch, gp, gi, bx))
+    by_f = max(d - hu, _surface_bound(w, c[1], c[2], fm, fm, out[0], out[1], out[2], hu,
+                                      sh, ed, ch, gp, gi, bx))
+    if by_w == by_f:
         return int(out[5])
-    return 1 if gains[0] > gains[1] else 3
+    return 1 if by_w > by_f else 3
 
 
 @njit(cache=True)
@@ -1169,9 +1207,12 @@ def hits_one(x7, rows, solid, params, sh, ed, ch, gp, gi, bx, refs, stats, work)
                 if _swept_bound(w, c, out, sh, ed, ch, gp, gi, bx) > margin:
                     continue
             elif w[0] >= REV:
-                if _surface_bound(w, c, out, sh, ed, ch, gp, gi, bx) > margin:
+                sb = _surface_bound(w, c[1], c[2], c[3], c[4], out[0], out[1], out[2], out[4],
+                                    sh, ed, ch, gp, gi, bx) - margin
+                if sb > 0.0:
                     continue
-                dim = _surface_split(w, c, out, d + margin, sh, ed, ch, gp, gi, bx)
+                if sb > d - out[4]:  # the projected bound is the better: split for it
+                    dim = _surface_split(w, c, out, d + margin, sh, ed, ch, gp, gi, bx)
             if out[4] - out[3] < tol or cells > max_cells or n + 2 > work.shape[0]:
                 stats[1] += cells
                 if out[4] - out[3] >= tol:
@@ -1289,10 +1330,14 @@ def _best_first(x7, rows, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells):
                             gp, gi, bx))
         upper = min(upper, up)
         lo = d - out[4]
+        projected = False
         if w[0] <= ARC:
             lo = max(lo, _swept_bound(w, c[1:], out, sh, ed, ch, gp, gi, bx))
         elif w[0] >= REV:
-            lo = max(lo, _surface_bound(w, c[1:], out, sh, ed, ch, gp, gi, bx))
+            sb = _surface_bound(w, c[2], c[3], c[4], c[5], out[0], out[1], out[2], out[4],
+                                sh, ed, ch, gp, gi, bx)
+            projected = sb > lo
+            lo = max(lo, sb)
         if lo >= upper - tol:
             final = min(final, lo)
             continue
@@ -1300,7 +1345,7 @@ def _best_first(x7, rows, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells):
             final = min(final, lo)
             continue
         dim = int(out[5]) + 1
-        if w[0] >= REV:
+        if projected:
             dim = _surface_split(w, c[1:], out, d, sh, ed, ch, gp, gi, bx) + 1
         mid = 0.5 * (c[dim] + c[dim + 1])
         for half in range(2):
@@ -1318,7 +1363,9 @@ def _best_first(x7, rows, sh, ed, ch, gp, gi, bx, keys, cells, tol, max_cells):
             if w[0] <= ARC:
                 key = max(key, _swept_bound(w, child[1:], out, sh, ed, ch, gp, gi, bx))
             elif w[0] >= REV:
-                key = max(key, _surface_bound(w, child[1:], out, sh, ed, ch, gp, gi, bx))
+                key = max(key, _surface_bound(w, child[2], child[3], child[4], child[5],
+                                              out[0], out[1], out[2], out[4], sh, ed, ch,
+                                              gp, gi, bx))
             n = _heap_push(keys, cells, n, key, child)
     return min(final, upper), upper, spent
 
