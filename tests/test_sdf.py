@@ -501,3 +501,30 @@ def test_coaxial_contacts_are_decided_exactly_and_cheaply():
             test.stats[:] = 0
             assert test.in_collision(x)[0] == hit, (name, dz)
             assert test.stats[1] < 3000, (name, int(test.stats[1]))
+
+
+def test_a_moved_shell_equals_the_object_moved_back():
+    """The same scene in two frames: the shell (and plate) at a pose P with the object at
+    x, and at the identity with the object at P^-1 x: equal flags and clearances."""
+    f = facts.load()
+    bowl = f.bowls["M"]
+    pose = Pose((0.03, -0.02, 0.05), tuple(Rotation.from_rotvec([0.3, -0.2, 0.5]).as_quat()))
+    rng = np.random.default_rng(11)
+    for name in ("torus_90", "tape_roll", "banana"):
+        obj = make_object(name)
+        here = bowl_collision(bowl, obj)
+        boxes = [Box(b.half_extents, pose=pose.compose(b.pose)) for b in handle_boxes(bowl)]
+        moved = SdfCollision(obj.pieces, [Revolution(shell_polygon(bowl), pose=pose)], boxes)
+        local = _poses(rng, bowl, obj, 300)
+        start = f.poses.get((name, "S"), f.poses[("tape_roll", "S")]).pose7()
+        local = np.vstack([local, np.tile(start, (50, 1)) + np.column_stack(
+            [rng.normal(0, 1e-3, (50, 3)), np.zeros((50, 4))])])
+        local[:, 3:] /= np.linalg.norm(local[:, 3:], axis=1, keepdims=True)
+        rot = Rotation.from_quat(pose.quat)
+        world = np.column_stack([rot.apply(local[:, :3]) + pose.pos,
+                                 (rot * Rotation.from_quat(local[:, 3:])).as_quat()])
+        assert np.array_equal(here.in_collision(local), moved.in_collision(world)), name
+        c0 = here.clearance(local[-5:], tol=1e-5, max_cells=50_000)
+        c1 = moved.clearance(world[-5:], tol=1e-5, max_cells=50_000)
+        assert np.all(c1[:, 0] <= c0[:, 1] + 1e-9)
+        assert np.all(c0[:, 0] <= c1[:, 1] + 1e-9)
