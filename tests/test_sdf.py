@@ -424,6 +424,16 @@ def test_bad_inputs_name_the_field():
 
 
 @pytest.mark.slow
+def test_the_pybullet_comparison_reports_costs_and_agreement():
+    from sfx.bowls.geometry import measure_against_pybullet
+
+    out = measure_against_pybullet("glue_stick", "S", n=50)
+    assert out["disagree"] < 0.05
+    assert out["disagree_max_clearance"] < 5e-5  # mesh chords: 0.04 mm
+    assert all(out[k] > 0 for k in out if k.endswith("_us"))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "band"), [
     ("tennis_ball", 5e-5), ("tape_roll", 5e-5), ("glue_stick", 5e-5), ("banana", 2e-3),
     ("torus_45", 1e-3), ("torus_120", 1e-3)])

@@ -21,9 +21,9 @@ Built from the measured facts (:mod:`sfx.bowls.facts`), in the bowl frame (axis 
 
 For planning (:func:`bowl_collision`): the exact collision test of :mod:`sfx.sdf` on the
 shell as a :class:`sfx.sdf.Revolution` and the handle boxes; :func:`free_start` checks and
-frees the authors' start poses, :func:`escape_problem` builds the escape problem and
-:func:`bowl_world` a pybullet world of the same bowl (a revolved triangle mesh) for
-comparisons.
+frees the authors' start poses, :func:`escape_problem` builds the escape problem,
+:func:`bowl_world` a pybullet world of the same bowl (a revolved triangle mesh) and
+:func:`measure_against_pybullet` compares the two tests' costs and answers.
 """
 
 from __future__ import annotations
@@ -206,3 +206,58 @@ def escape_problem(obj: str, bowl: str, clearance: float = 1e-5,
                          start=start.pose, goal=goal,
                          resolution=default_resolution(test.min_feature),
                          name=f"{bowl}/{obj}", require_goal_below=0.0)
+
+
+def measure_against_pybullet(obj: str, bowl: str, n: int = 300, seed: int = 0,
+                             facts: Facts | None = None) -> dict[str, float]:
+    """Cost per query (us, one pose per call as planners query) of the exact test and of
+    pybullet (:func:`bowl_world` and the object's ``sim_shapes``), at the freed start
+    pose, at ``n`` random poses in the bowl (centre of mass within the crest radius, up to
+    half the object's radius above the crest, any orientation) and at ``n`` poses within
+    ~2 mm / 0.05 rad of the start; and how often they disagree, with the largest exact
+    clearance (m) where they do."""
+    import time
+
+    from scipy.spatial.transform import Rotation
+
+    from sfx.collision import RigidCollision
+
+    f = facts if facts is not None else load()
+    b, item = f.bowls[bowl], make_object(obj, f)
+    rng = np.random.default_rng(seed)
+    exact = bowl_collision(b, item)
+    world = bowl_world(b)
+    try:
+        pb = RigidCollision(world, item.model())
+        start = free_start(obj, bowl, facts=f).pose
+        r = np.sqrt(rng.random(n)) * b.crest[0]
+        az = rng.uniform(0, 2 * np.pi, n)
+        z = rng.uniform(b.floor, b.crest[1] + 0.5 * item.radius, n)
+        quat = Rotation.random(n, random_state=int(rng.integers(1 << 31))).as_quat()
+        rand = np.column_stack([r * np.cos(az), r * np.sin(az), z, quat])
+        near = np.tile(start, (n, 1))
+        near[:, :3] += rng.normal(0, 2e-3, (n, 3))
+        turn = Rotation.from_rotvec(rng.normal(0, 0.05, (n, 3)))
+        near[:, 3:] = (turn * Rotation.from_quat(start[3:])).as_quat()
+
+        def cost(fn, poses: np.ndarray) -> float:
+            fn(poses[:1])
+            t = time.perf_counter()
+            for x in poses:
+                fn(x[None])
+            return (time.perf_counter() - t) / len(poses) * 1e6
+
+        out = {}
+        for label, poses in (("start", np.tile(start, (20, 1))), ("random", rand),
+                             ("near", near)):
+            out[f"exact_{label}_us"] = cost(exact.in_collision, poses)
+            out[f"pybullet_{label}_us"] = cost(pb.in_collision, poses)
+        both = np.vstack([rand, near])
+        differ = exact.in_collision(both) != pb.in_collision(both)
+        out["disagree"] = float(differ.mean())
+        out["disagree_max_clearance"] = float(np.abs(exact.clearance(
+            both[differ], tol=1e-5, max_cells=200_000)).max()) if differ.any() else 0.0
+        out["pybullet_start_hits"] = float(pb.in_collision(start[None])[0])
+        return out
+    finally:
+        world.close()
