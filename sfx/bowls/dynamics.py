@@ -39,8 +39,8 @@ Probed at every inner-profile point in every sector (middle and seam): within 0.
 crest point itself lies 0.28 / 0.20 / 0.10 mm outside the rounded crest.
 
 **Objects** (:func:`object_model`): the replaceable builder is
-``sfx.bowls.objects.make_object(name)`` (``.sim_shapes``, ``.mass``, ``.inertia``) when
-that module exists; otherwise the objects are built here from the facts, about their
+``sfx.bowls.objects.make_object(name)`` (``.sim_shapes``, ``.mass``, ``.inertia``) with
+``object_model(name, source="objects")``; by default the objects are built here from the facts, about their
 centre of mass with the authors' mesh axes: the ball a sphere; the tape roll and the glue
 stick solid cylinders along body z; the banana a tapered elliptic tube along a circular
 arc (tip to tip along body y, centre of curvature on body +x; 12 convex pieces); a cut
@@ -57,7 +57,6 @@ cap): the resting pose and a :class:`SettleRecord`.
 
 from __future__ import annotations
 
-import importlib
 import logging
 import math
 import tempfile
@@ -681,19 +680,22 @@ def _built(name: str) -> ObjectModel:
     raise UnknownName("object", name, (*_facts.OBJECTS, *_facts.TORI))
 
 
-def object_model(name: str) -> ObjectModel:
-    """The simulation model of object ``name``: ``sfx.bowls.objects.make_object(name)``
-    if that module exists (its ``sim_shapes``, ``mass``, ``inertia``), otherwise built
-    from the facts here (see the module docstring)."""
+def object_model(name: str, source: str = "dynamics") -> ObjectModel:
+    """The simulation model of object ``name``.
+
+    ``source="dynamics"`` (default): built from the facts here (see the module docstring);
+    ``"objects"``: the planning models' primitive approximation,
+    ``sfx.bowls.objects.make_object(name)`` (its ``sim_shapes``, ``mass``, ``inertia``).
+    """
     known = (*_facts.OBJECTS, *_facts.TORI)
     if name not in known:
         raise UnknownName("object", name, known)
-    try:
-        mod = importlib.import_module("sfx.bowls.objects")
-    except ModuleNotFoundError:
-        mod = None
-    if mod is not None and hasattr(mod, "make_object"):
-        o = mod.make_object(name)
+    if source not in ("dynamics", "objects"):
+        raise InvalidConfig("source", source, "'dynamics' or 'objects'")
+    if source == "objects":
+        from sfx.bowls.objects import make_object
+
+        o = make_object(name)
         inertia = np.asarray(o.inertia, float)
         if inertia.shape == (3,):
             inertia = np.diag(inertia)
