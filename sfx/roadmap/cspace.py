@@ -1,0 +1,297 @@
+"""The compiled C-space layer of the roadmap: bounds, metric, interpolation and sampling.
+
+A flat configuration (:mod:`sfx.models`) is described by a few arrays that compiled code
+reads without knowing the model:
+
+* ``ci = [dim, quat, groups, group_size, up]``: the quaternion block
+  ``x[quat:quat + 4] = [qx, qy, qz, qw]`` (``-1``: none), ``groups`` position groups of
+  ``group_size`` coordinates at the front of ``x`` (a point mass: one group of ``dim``; a
+  rigid body or a chain: one group of 3, its position or base; a band: one group of 3 per
+  key point), and ``up``, the coordinate the energy is linear in (``-1``: none);
+* ``cf = [R, lin]``: the rotation's reach ``R`` (m: the object's bounding radius, the
+  chain's reach) and ``lin`` (J/m: ``E = lin * x[up]`` exactly when > 0, point masses and
+  rigid bodies);
+* ``lo``, ``hi``: bounds of the bounded coordinates (m, rad; ``bounded`` says which),
+  ``jw``: the weight (m/rad) of each joint coordinate in the metric.
+
+The metric is the models' displacement bound (``model.displacement``, m): the largest
+distance any point of the object can move along the straight edge,
+``max_g |dp_g| + R * angle(q_a, q_b) + sum_j jw_j |da_j|``, so a step of the problem's
+resolution in this metric moves no point of the object further than the resolution. The
+interpolation is linear in every coordinate but the quaternion, which is slerped on the
+shorter arc (as :func:`sfx.models.slerp`, OMPL's SO(3) space); orientations are sampled
+uniformly on SO(3) (Shoemake). Random numbers come from a splitmix64 generator whose
+state is one ``uint64`` array: a run is reproducible from its seed whatever else runs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from sfx.models import Band, Chain, PointMass, RigidBody
+
+# ----------------------------------------------------------------------------- random numbers
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
+_TWO53 = 1.0 / 9007199254740992.0
+
+
+def rng_state(seed: int) -> np.ndarray:
+    """A generator state for ``seed`` (any integer)."""
+    return np.array([np.uint64(int(seed) % 2**64) ^ np.uint64(0x5DEECE66D)], dtype=np.uint64)
+
+
+@njit(cache=True)
+def rng_next(st) -> np.uint64:
+    """splitmix64 (Steele, Lea, Flood 2014): the next 64 random bits."""
+    st[0] += _GOLDEN
+    z = st[0]
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    return z ^ (z >> _S31)
+
+
+@njit(cache=True)
+def rng_uniform(st) -> float:
+    """Uniform in [0, 1)."""
+    return float(rng_next(st) >> _S11) * _TWO53
+
+
+@njit(cache=True)
+def rng_normal(st) -> float:
+    """Standard normal (Box-Muller; one of the pair)."""
+    u = 1.0 - rng_uniform(st)  # (0, 1]
+    v = rng_uniform(st)
+    return math.sqrt(-2.0 * math.log(u)) * math.cos(2.0 * math.pi * v)
+
+
+# ----------------------------------------------------------------------------- metric
+
+
+@njit(cache=True)
+def quat_angle(a, b, qi) -> float:
+    """Rotation angle (rad) between the quaternions at ``a[qi:qi+4]`` and ``b[qi:qi+4]``."""
+    d = abs(a[qi] * b[qi] + a[qi + 1] * b[qi + 1] + a[qi + 2] * b[qi + 2] + a[qi + 3] * b[qi + 3])
+    return 2.0 * math.acos(min(d, 1.0))
+
+
+@njit(cache=True)
+def distance(a, b, ci, cf, jw) -> float:
+    """The displacement bound (m) of the edge a-b (module docstring)."""
+    groups, gs, qi = ci[2], ci[3], ci[1]
+    m = 0.0
+    for g in range(groups):
+        s = 0.0
+        for k in range(g * gs, (g + 1) * gs):
+            d = b[k] - a[k]
+            s += d * d
+        m = max(m, math.sqrt(s))
+    if qi >= 0:
+        m += cf[0] * quat_angle(a, b, qi)
+    for j in range(ci[0]):
+        if jw[j] > 0.0:
+            m += jw[j] * abs(b[j] - a[j])
+    return m
+
+
+@njit(cache=True)
+def distance_below(a, b, bound, ci, cf, jw) -> float:
+    """:func:`distance` if it is below ``bound``, else some value >= ``bound`` (the
+    orientation and joints are skipped once the positions alone reach it)."""
+    groups, gs, qi = ci[2], ci[3], ci[1]
+    b2 = bound * bound
+    m2 = 0.0
+    for g in range(groups):
+        s = 0.0
+        for k in range(g * gs, (g + 1) * gs):
+            d = b[k] - a[k]
+            s += d * d
+        if s >= b2:
+            return bound
+        m2 = max(m2, s)
+    m = math.sqrt(m2)
+    if qi >= 0:
+        m += cf[0] * quat_angle(a, b, qi)
+    for j in range(ci[0]):
+        if jw[j] > 0.0:
+            m += jw[j] * abs(b[j] - a[j])
+    return m
+
+
+@njit(cache=True)
+def interpolate(a, b, t, ci, out) -> None:
+    """The state at parameter t of the edge a-b into ``out`` (slerp on the quaternion)."""
+    qi = ci[1]
+    for k in range(ci[0]):
+        out[k] = a[k] + t * (b[k] - a[k])
+    if qi < 0:
+        return
+    d = a[qi] * b[qi] + a[qi + 1] * b[qi + 1] + a[qi + 2] * b[qi + 2] + a[qi + 3] * b[qi + 3]
+    sgn = 1.0
+    if d < 0.0:
+        sgn, d = -1.0, -d
+    if d > 1.0 - 1e-12:
+        n = 0.0
+        for k in range(4):
+            v = (1.0 - t) * a[qi + k] + t * sgn * b[qi + k]
+            out[qi + k] = v
+            n += v * v
+        n = math.sqrt(n)
+        for k in range(4):
+            out[qi + k] /= n
+        return
+    theta = math.acos(d)
+    s = math.sin(theta)
+    wa, wb = math.sin((1.0 - t) * theta), math.sin(t * theta)
+    for k in range(4):
+        out[qi + k] = (wa * a[qi + k] + wb * sgn * b[qi + k]) / s
+
+
+@njit(cache=True)
+def project(x, ci, out) -> None:
+    """A 1-Lipschitz map into R^3 for the neighbour grid: the mean of the position groups
+    (|p(a) - p(b)| <= distance(a, b))."""
+    groups, gs = ci[2], ci[3]
+    out[:] = 0.0
+    for g in range(groups):
+        for k in range(min(gs, 3)):
+            out[k] += x[g * gs + k]
+    for k in range(3):
+        out[k] /= groups
+
+
+# ----------------------------------------------------------------------------- sampling
+
+
+@njit(cache=True)
+def sample_uniform(out, st, ci, lo, hi, bounded, up_hi) -> None:
+    """A state uniform in the bounds (coordinate ``up`` below ``up_hi``), uniform on SO(3)."""
+    qi, up = ci[1], ci[4]
+    for k in range(ci[0]):
+        if bounded[k]:
+            h = min(hi[k], up_hi) if k == up else hi[k]
+            out[k] = lo[k] + rng_uniform(st) * (h - lo[k])
+    if qi >= 0:
+        u1, u2, u3 = rng_uniform(st), rng_uniform(st), rng_uniform(st)
+        a, b = math.sqrt(1.0 - u1), math.sqrt(u1)
+        out[qi] = a * math.sin(2.0 * math.pi * u2)
+        out[qi + 1] = a * math.cos(2.0 * math.pi * u2)
+        out[qi + 2] = b * math.sin(2.0 * math.pi * u3)
+        out[qi + 3] = b * math.cos(2.0 * math.pi * u3)
+
+
+@njit(cache=True)
+def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded) -> bool:
+    """``base`` moved by about ``sigma`` (m, largest point move) into ``out``.
+
+    Positions move by normal steps of ``sigma / sqrt(group_size)`` per coordinate, each
+    group by ``coherent`` times one common step plus its own; the orientation turns
+    about a random axis by a normal angle of ``sigma / R``; joints by ``sigma / max jw``.
+    Returns False when the state leaves the bounds.
+    """
+    dim, qi, groups, gs = ci[0], ci[1], ci[2], ci[3]
+    for k in range(dim):
+        out[k] = base[k]
+    step = sigma / math.sqrt(gs)
+    common = np.empty(gs)
+    for k in range(gs):
+        common[k] = rng_normal(st) * step
+    own = 1.0 - coherent
+    for g in range(groups):
+        for k in range(gs):
+            out[g * gs + k] += coherent * common[k] + own * rng_normal(st) * step
+    if qi >= 0:
+        ax, ay, az = rng_normal(st), rng_normal(st), rng_normal(st)
+        n = math.sqrt(ax * ax + ay * ay + az * az)
+        ang = rng_normal(st) * sigma / max(cf[0], 1e-9)
+        s, c = math.sin(0.5 * ang) / max(n, 1e-300), math.cos(0.5 * ang)
+        bx, by, bz, bw = s * ax, s * ay, s * az, c
+        qx, qy, qz, qw = base[qi], base[qi + 1], base[qi + 2], base[qi + 3]
+        rx = qw * bx + qx * bw + qy * bz - qz * by
+        ry = qw * by - qx * bz + qy * bw + qz * bx
+        rz = qw * bz + qx * by - qy * bx + qz * bw
+        rw = qw * bw - qx * bx - qy * by - qz * bz
+        rn = math.sqrt(rx * rx + ry * ry + rz * rz + rw * rw)
+        out[qi], out[qi + 1], out[qi + 2], out[qi + 3] = rx / rn, ry / rn, rz / rn, rw / rn
+    wmax = 0.0
+    for j in range(dim):
+        wmax = max(wmax, jw[j])
+    if wmax > 0.0:
+        for j in range(dim):
+            if jw[j] > 0.0:
+                out[j] += rng_normal(st) * sigma / wmax
+    for k in range(dim):
+        if bounded[k] and not lo[k] <= out[k] <= hi[k]:
+            return False
+    return True
+
+
+# ----------------------------------------------------------------------------- from a model
+
+
+@dataclass(frozen=True)
+class CSpace:
+    """The arrays the compiled roadmap reads (module docstring); built by :func:`cspace_of`.
+
+    Attributes
+    ----------
+    ci : int64 ``[dim, quat, groups, group_size, up]``.
+    cf : float64 ``[R (m), lin (J/m)]``.
+    lo, hi : bounds of every coordinate (m, rad; only ``bounded`` ones are read).
+    bounded : uint8 mask of the bounded coordinates.
+    jw : metric weight (m/rad) of each coordinate that is a joint angle (0 elsewhere).
+    n_dof : degrees of freedom (the quaternion counts 3).
+    """
+
+    ci: np.ndarray
+    cf: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    bounded: np.ndarray
+    jw: np.ndarray
+    n_dof: int
+
+    @property
+    def dim(self) -> int:
+        return int(self.ci[0])
+
+    @property
+    def up(self) -> int:
+        return int(self.ci[4])
+
+    @property
+    def lin(self) -> float:
+        return float(self.cf[1])
+
+
+def cspace_of(model, low: np.ndarray, high: np.ndarray) -> CSpace:
+    """The C-space description of ``model`` within the problem's bounds ``low``/``high``
+    (of ``model.bounded_indices``)."""
+    dim = int(model.dim)
+    lo, hi = np.full(dim, -np.inf), np.full(dim, np.inf)
+    idx = np.asarray(model.bounded_indices, dtype=np.int64)
+    lo[idx], hi[idx] = np.asarray(low, float), np.asarray(high, float)
+    bounded = np.zeros(dim, np.uint8)
+    bounded[idx] = 1
+    jw = np.zeros(dim)
+    if isinstance(model, PointMass):
+        ci, cf = [dim, -1, 1, dim, dim - 1], [0.0, model.mass * model.g]
+    elif isinstance(model, RigidBody):
+        ci, cf = [dim, 3, 1, 3, 2], [model.radius, model.mass * model.g]
+    elif isinstance(model, Chain):
+        lengths = np.asarray(model.lengths, float)
+        jw[7:] = np.cumsum(lengths[::-1])[::-1][1:] + model.radius  # as Chain.displacement
+        ci, cf = [dim, 3, 1, 3, -1], [model.reach, 0.0]
+    elif isinstance(model, Band):
+        ci, cf = [dim, -1, model.n_points, 3, -1], [0.0, 0.0]
+    else:
+        raise TypeError(f"no C-space description for model kind {model.kind!r}")
+    return CSpace(np.asarray(ci, np.int64), np.asarray(cf, float), lo, hi, bounded, jw,
+                  int(model.n_dof))
