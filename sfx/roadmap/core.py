@@ -32,20 +32,13 @@ import math
 import numpy as np
 from numba import njit
 
-from sfx.roadmap.cspace import (
-    distance,
-    distance_below,
-    interpolate,
-    perturb,
-    project,
-    rng_uniform,
-    sample_uniform,
-)
+from sfx.roadmap.cspace import distance, interpolate, perturb, rng_uniform, sample_uniform
+from sfx.roadmap.neighbours import insert, knn
 
 COUNTERS = ("nodes", "candidates", "drawn", "rejected_energy", "rejected_collision",
             "states_checked", "edges_checked", "edges_valid", "recorded", "energy_evals")
 """Slots of the counter array: nodes in the roadmap, candidate edges of the current batch,
-samples drawn, samples above the energy limit, samples in collision (or out of bounds),
+samples drawn, samples above the energy limit, samples in collision or out of bounds,
 collision-checked states, checked edges, valid edges, states recorded (measurements),
 energy evaluations along edges."""
 N_NODES, N_CAND, N_DRAWN, N_REJ_E, N_REJ_C, N_STATES, N_EDGES, N_VALID, N_REC, N_EEVAL = range(10)
@@ -132,124 +125,6 @@ def heap_push(keys, ids, n, k, i) -> int:
     return n + 1
 
 
-# ----------------------------------------------------------------------------- neighbour grid
-
-
-@njit(cache=True)
-def grid_build(X, n, ci, gi, gf, head, nxt, cells_per_node) -> None:
-    """Rebuild the grid of the projected nodes ``X[:n]`` over their bounding box, about
-    ``cells_per_node`` cells per node (``gi[:3]`` cells per axis, ``gf`` its origin and
-    cell sizes; nodes outside the box later go to its boundary cells, which keeps the
-    search exact)."""
-    p = np.empty(3)
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for i in range(n):
-        project(X[i], ci, p)
-        for a in range(3):
-            lo[a] = min(lo[a], p[a])
-            hi[a] = max(hi[a], p[a])
-    active = 0
-    vol = 1.0
-    for a in range(3):
-        if hi[a] - lo[a] > 1e-12:
-            active += 1
-            vol *= hi[a] - lo[a]
-    target = max(1.0, min(n * cells_per_node, float(head.shape[0])))
-    h = (vol / target) ** (1.0 / active) if active > 0 else 1.0
-    total = 1
-    for a in range(3):
-        ext = hi[a] - lo[a]
-        g = 1
-        if ext > 1e-12:
-            g = max(1, min(int(ext / h), 1 << 20))
-        gi[a] = g
-        total *= g
-    while total > head.shape[0]:  # rounding up may overflow the table: coarsen
-        total = 1
-        for a in range(3):
-            gi[a] = max(1, gi[a] // 2)
-            total *= gi[a]
-    for a in range(3):
-        gf[a] = lo[a]
-        ext = hi[a] - lo[a]
-        gf[3 + a] = ext / gi[a] if ext > 1e-12 else 1.0
-    head[:total] = -1
-    for i in range(n):
-        _grid_insert(X[i], i, ci, gi, gf, head, nxt, p)
-
-
-@njit(cache=True)
-def _cell(p, gi, gf, a) -> int:
-    c = int(math.floor((p[a] - gf[a]) / gf[3 + a]))
-    return min(max(c, 0), gi[a] - 1)
-
-
-@njit(cache=True)
-def _grid_insert(x, i, ci, gi, gf, head, nxt, p) -> None:
-    project(x, ci, p)
-    c = (_cell(p, gi, gf, 0) * gi[1] + _cell(p, gi, gf, 1)) * gi[2] + _cell(p, gi, gf, 2)
-    nxt[i] = head[c]
-    head[c] = i
-
-
-@njit(cache=True)
-def _visit(c, x, X, head, nxt, ci, cf, jw, k, kd, ki, found) -> int:
-    j = head[c]
-    while j >= 0:
-        if found < k:
-            d = distance(x, X[j], ci, cf, jw)
-        else:
-            d = distance_below(x, X[j], kd[k - 1], ci, cf, jw)
-        if found < k or d < kd[found - 1]:
-            pos = found if found < k else k - 1
-            while pos > 0 and kd[pos - 1] > d:
-                kd[pos] = kd[pos - 1]
-                ki[pos] = ki[pos - 1]
-                pos -= 1
-            kd[pos] = d
-            ki[pos] = j
-            if found < k:
-                found += 1
-        j = nxt[j]
-    return found
-
-
-@njit(cache=True)
-def knn(x, X, head, nxt, gi, gf, ci, cf, jw, k, kd, ki) -> int:
-    """The ``k`` nodes nearest to ``x`` in the metric (exact: the projection is
-    1-Lipschitz, so nodes beyond shell s of cells are farther than s cell widths)."""
-    p = np.empty(3)
-    project(x, ci, p)
-    c0, c1, c2 = _cell(p, gi, gf, 0), _cell(p, gi, gf, 1), _cell(p, gi, gf, 2)
-    hmin = np.inf
-    smax = 0
-    for a in range(3):
-        if gi[a] > 1:
-            hmin = min(hmin, gf[3 + a])
-            smax = max(smax, gi[a] - 1)
-    found = 0
-    for s in range(smax + 1):
-        for i0 in range(max(0, c0 - s), min(gi[0], c0 + s + 1)):
-            d0 = abs(i0 - c0)
-            for i1 in range(max(0, c1 - s), min(gi[1], c1 + s + 1)):
-                d1 = abs(i1 - c1)
-                base = (i0 * gi[1] + i1) * gi[2]
-                if d0 == s or d1 == s:
-                    for i2 in range(max(0, c2 - s), min(gi[2], c2 + s + 1)):
-                        found = _visit(base + i2, x, X, head, nxt, ci, cf, jw, k, kd, ki, found)
-                else:
-                    if c2 - s >= 0:
-                        found = _visit(base + c2 - s, x, X, head, nxt, ci, cf, jw, k, kd, ki,
-                                       found)
-                    if s > 0 and c2 + s < gi[2]:
-                        found = _visit(base + c2 + s, x, X, head, nxt, ci, cf, jw, k, kd, ki,
-                                       found)
-        if found == k and kd[k - 1] <= s * hmin:
-            break
-    return found
-
-
 # ----------------------------------------------------------------------------- nodes
 
 
@@ -305,16 +180,18 @@ def batch_hits(hits, hargs, X, n, out, cnt, rec) -> None:
 
 
 @njit(cache=True)
-def add_nodes(Xn, En, ok, m, goal_flag, X, E, goal, cnt, head, nxt, gi, gf, ca, cb, ck,
-              kf, kmax, n_dof, limit, ci, cf, jw, cells_per_node) -> None:
+def add_nodes(Xn, En, ok, m, goal_flag, X, E, goal, cnt, ids, mu, sizes, buf, vs, dist, ca, cb,
+              ck, kf, kmax, slack, n_dof, limit, ci, cf, jw) -> None:
     """Insert the states ``Xn[:m]`` with ``ok`` into the roadmap; each new node gets
     candidate edges to its k nearest nodes, k = kf e (1 + 1/d) log n (PRM*), keyed by
-    their lower bound max(E(a), E(b)) (kept only below ``limit``)."""
+    their lower bound max(E(a), E(b)) (kept only below ``limit``). ``ids`` .. ``vs``:
+    the neighbour structure (:mod:`sfx.roadmap.neighbours`), ``dist`` its scratch,
+    ``slack`` its approximation factor (1: exact)."""
     kd = np.empty(kmax)
     ki = np.empty(kmax, dtype=np.int64)
-    p = np.empty(3)
     for s in range(m):
         if not ok[s]:
+            cnt[N_REJ_C] += 1
             continue
         i = cnt[N_NODES]
         X[i] = Xn[s]
@@ -323,7 +200,7 @@ def add_nodes(Xn, En, ok, m, goal_flag, X, E, goal, cnt, head, nxt, gi, gf, ca, 
         if i > 0:
             k = int(math.ceil(kf * math.e * (1.0 + 1.0 / n_dof) * math.log(i + 1.0)))
             k = max(1, min(k, kmax, i))
-            found = knn(X[i], X, head, nxt, gi, gf, ci, cf, jw, k, kd, ki)
+            found = knn(X[i], X, ids, mu, sizes, buf, vs, ci, cf, jw, k, kd, ki, slack)
             for r in range(found):
                 j = ki[r]
                 lb = max(E[i], E[j])
@@ -332,12 +209,7 @@ def add_nodes(Xn, En, ok, m, goal_flag, X, E, goal, cnt, head, nxt, gi, gf, ca, 
                     ca[c], cb[c], ck[c] = i, j, lb
                     cnt[N_CAND] += 1
         cnt[N_NODES] = i + 1
-        n = i + 1
-        if n >= gi[3]:  # rebuild each time the roadmap doubles
-            grid_build(X, n, ci, gi, gf, head, nxt, cells_per_node)
-            gi[3] = 2 * n
-        else:
-            _grid_insert(X[i], i, ci, gi, gf, head, nxt, p)
+        insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist)
 
 
 # ----------------------------------------------------------------------------- edges

@@ -3,11 +3,12 @@
 A flat configuration (:mod:`sfx.models`) is described by a few arrays that compiled code
 reads without knowing the model:
 
-* ``ci = [dim, quat, groups, group_size, up]``: the quaternion block
+* ``ci = [dim, quat, groups, group_size, up, joint0]``: the quaternion block
   ``x[quat:quat + 4] = [qx, qy, qz, qw]`` (``-1``: none), ``groups`` position groups of
   ``group_size`` coordinates at the front of ``x`` (a point mass: one group of ``dim``; a
   rigid body or a chain: one group of 3, its position or base; a band: one group of 3 per
-  key point), and ``up``, the coordinate the energy is linear in (``-1``: none);
+  key point), ``up``, the coordinate the energy is linear in (``-1``: none), and
+  ``joint0``, the first joint coordinate (the joints run to the end; ``dim``: none);
 * ``cf = [R, lin]``: the rotation's reach ``R`` (m: the object's bounding radius, the
   chain's reach) and ``lin`` (J/m: ``E = lin * x[up]`` exactly when > 0, point masses and
   rigid bodies);
@@ -83,46 +84,65 @@ def quat_angle(a, b, qi) -> float:
 
 
 @njit(cache=True)
-def distance(a, b, ci, cf, jw) -> float:
-    """The displacement bound (m) of the edge a-b (module docstring)."""
-    groups, gs, qi = ci[2], ci[3], ci[1]
-    m = 0.0
-    for g in range(groups):
-        s = 0.0
-        for k in range(g * gs, (g + 1) * gs):
-            d = b[k] - a[k]
-            s += d * d
-        m = max(m, math.sqrt(s))
-    if qi >= 0:
-        m += cf[0] * quat_angle(a, b, qi)
-    for j in range(ci[0]):
-        if jw[j] > 0.0:
+def _acos01(x) -> float:
+    """acos(x) for x in [0, 1] within 2.2e-8 rad (Abramowitz and Stegun 4.4.46): libm's
+    acos costs ~100 ns on spread inputs, this ~5 ns."""
+    p = -0.0012624911
+    p = p * x + 0.0066700901
+    p = p * x - 0.0170881256
+    p = p * x + 0.0308918810
+    p = p * x - 0.0501743046
+    p = p * x + 0.0889789874
+    p = p * x - 0.2145988016
+    p = p * x + 1.5707963050
+    return math.sqrt(1.0 - x) * p
+
+
+@njit(cache=True, inline="always")
+def _distance(a, b, bound, ci, cf, jw, fast) -> float:
+    """The metric, specialised by layout (a rigid body or chain: position, quaternion,
+    joints; a band: points; a point mass); ``bound``: stop early above it."""
+    qi = ci[1]
+    if qi >= 0:  # position (3), quaternion at qi, joints from ci[5]
+        dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        m = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if m >= bound:
+            return bound
+        d = min(abs(a[qi] * b[qi] + a[qi + 1] * b[qi + 1] + a[qi + 2] * b[qi + 2]
+                    + a[qi + 3] * b[qi + 3]), 1.0)
+        m += cf[0] * 2.0 * (_acos01(d) if fast else math.acos(d))
+        for j in range(ci[5], ci[0]):
             m += jw[j] * abs(b[j] - a[j])
-    return m
+        return m
+    b2 = bound * bound
+    m2 = 0.0
+    if ci[3] == 3:  # points of a band: the largest move of one
+        for k in range(0, 3 * ci[2], 3):
+            dx, dy, dz = b[k] - a[k], b[k + 1] - a[k + 1], b[k + 2] - a[k + 2]
+            s = dx * dx + dy * dy + dz * dz
+            if s > m2:
+                if s >= b2:
+                    return bound
+                m2 = s
+        return math.sqrt(m2)
+    for k in range(ci[3]):  # a point mass
+        d = b[k] - a[k]
+        m2 += d * d
+    return math.sqrt(m2)
 
 
 @njit(cache=True)
-def distance_below(a, b, bound, ci, cf, jw) -> float:
-    """:func:`distance` if it is below ``bound``, else some value >= ``bound`` (the
-    orientation and joints are skipped once the positions alone reach it)."""
-    groups, gs, qi = ci[2], ci[3], ci[1]
-    b2 = bound * bound
-    m2 = 0.0
-    for g in range(groups):
-        s = 0.0
-        for k in range(g * gs, (g + 1) * gs):
-            d = b[k] - a[k]
-            s += d * d
-        if s >= b2:
-            return bound
-        m2 = max(m2, s)
-    m = math.sqrt(m2)
-    if qi >= 0:
-        m += cf[0] * quat_angle(a, b, qi)
-    for j in range(ci[0]):
-        if jw[j] > 0.0:
-            m += jw[j] * abs(b[j] - a[j])
-    return m
+def distance(a, b, ci, cf, jw) -> float:
+    """The displacement bound (m) of the edge a-b (module docstring)."""
+    return _distance(a, b, math.inf, ci, cf, jw, False)
+
+
+@njit(cache=True)
+def near_distance(a, b, bound, ci, cf, jw) -> float:
+    """:func:`distance` within 5e-8 R m (the angle within 4.4e-8 rad) if it is below
+    ``bound``, else some value >= ``bound`` (the orientation and joints are skipped
+    once the positions alone reach it): the neighbour search's distance."""
+    return _distance(a, b, bound, ci, cf, jw, True)
 
 
 @njit(cache=True)
@@ -152,19 +172,6 @@ def interpolate(a, b, t, ci, out) -> None:
     wa, wb = math.sin((1.0 - t) * theta), math.sin(t * theta)
     for k in range(4):
         out[qi + k] = (wa * a[qi + k] + wb * sgn * b[qi + k]) / s
-
-
-@njit(cache=True)
-def project(x, ci, out) -> None:
-    """A 1-Lipschitz map into R^3 for the neighbour grid: the mean of the position groups
-    (|p(a) - p(b)| <= distance(a, b))."""
-    groups, gs = ci[2], ci[3]
-    out[:] = 0.0
-    for g in range(groups):
-        for k in range(min(gs, 3)):
-            out[k] += x[g * gs + k]
-    for k in range(3):
-        out[k] /= groups
 
 
 # ----------------------------------------------------------------------------- sampling
@@ -242,7 +249,7 @@ class CSpace:
 
     Attributes
     ----------
-    ci : int64 ``[dim, quat, groups, group_size, up]``.
+    ci : int64 ``[dim, quat, groups, group_size, up, joint0]``.
     cf : float64 ``[R (m), lin (J/m)]``.
     lo, hi : bounds of every coordinate (m, rad; only ``bounded`` ones are read).
     bounded : uint8 mask of the bounded coordinates.
@@ -282,15 +289,15 @@ def cspace_of(model, low: np.ndarray, high: np.ndarray) -> CSpace:
     bounded[idx] = 1
     jw = np.zeros(dim)
     if isinstance(model, PointMass):
-        ci, cf = [dim, -1, 1, dim, dim - 1], [0.0, model.mass * model.g]
+        ci, cf = [dim, -1, 1, dim, dim - 1, dim], [0.0, model.mass * model.g]
     elif isinstance(model, RigidBody):
-        ci, cf = [dim, 3, 1, 3, 2], [model.radius, model.mass * model.g]
+        ci, cf = [dim, 3, 1, 3, 2, dim], [model.radius, model.mass * model.g]
     elif isinstance(model, Chain):
         lengths = np.asarray(model.lengths, float)
         jw[7:] = np.cumsum(lengths[::-1])[::-1][1:] + model.radius  # as Chain.displacement
-        ci, cf = [dim, 3, 1, 3, -1], [model.reach, 0.0]
+        ci, cf = [dim, 3, 1, 3, -1, 7], [model.reach, 0.0]
     elif isinstance(model, Band):
-        ci, cf = [dim, -1, model.n_points, 3, -1], [0.0, 0.0]
+        ci, cf = [dim, -1, model.n_points, 3, -1, dim], [0.0, 0.0]
     else:
         raise TypeError(f"no C-space description for model kind {model.kind!r}")
     return CSpace(np.asarray(ci, np.int64), np.asarray(cf, float), lo, hi, bounded, jw,

@@ -54,9 +54,13 @@ class RoadmapSettings:
 
     Attributes
     ----------
-    samples_per_batch : samples drawn per batch (each batch ends with a Kruskal pass).
+    samples_per_batch : samples drawn per batch (each batch ends with a Kruskal pass,
+        whose cost grows with the roadmap: a batch draws at least a quarter as many
+        samples as the roadmap has nodes).
     k_factor : neighbours per node in units of PRM*'s k = e (1 + 1/d) log n.
     k_max : at most this many neighbours per node.
+    neighbour_slack : approximation factor of the k-nearest search (1: exact; s > 1:
+        every neighbour found is at most s times as far as the true k-th nearest).
     local_fraction : fraction of the samples drawn about the current best path once
         there is one (0: uniform only, plain informed PRM*).
     sigma_min, sigma_max : range of the local samples' step (m, largest point move);
@@ -65,18 +69,19 @@ class RoadmapSettings:
     goal_samples : goal states drawn (the model's goal sampler) before the first batch;
         one more per batch up to four times as many.
     dense_edges : check accepted edges at the certificate's resolution too (every
-        forest edge then passes the certificate; off: certificate failures are repaired
-        after the fact).
+        forest edge then passes the certificate, at 8 times the checks; off: a path that
+        fails the certificate loses its failing edge and the pass runs again).
     """
 
     samples_per_batch: int = 100
     k_factor: float = 1.0
     k_max: int = 64
+    neighbour_slack: float = 2.0
     local_fraction: float = 0.5
     sigma_min: float | None = None
     sigma_max: float | None = None
     goal_samples: int = 16
-    dense_edges: bool = True
+    dense_edges: bool = False
 
     def __post_init__(self) -> None:
         checks = {
@@ -86,6 +91,8 @@ class RoadmapSettings:
                          "a positive number"),
             "k_max": (self.k_max, isinstance(self.k_max, int) and self.k_max >= 1,
                       "an integer >= 1"),
+            "neighbour_slack": (self.neighbour_slack, self.neighbour_slack >= 1.0
+                                and math.isfinite(self.neighbour_slack), "a number >= 1"),
             "local_fraction": (self.local_fraction, 0.0 <= self.local_fraction <= 1.0,
                                "a fraction in [0, 1]"),
             "goal_samples": (self.goal_samples, isinstance(self.goal_samples, int)
@@ -220,7 +227,8 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
     t0 = time.perf_counter()
     deadline = t0 + budget.time_s * (1.0 - refine)
     rm = Roadmap(problem, kernels, cs, seed=seed, k_factor=settings.k_factor,
-                 k_max=settings.k_max, dense=settings.dense_edges, record=record)
+                 k_max=settings.k_max, slack=settings.neighbour_slack,
+                 dense=settings.dense_edges, record=record)
     rng = np.random.default_rng(seed)
     if seed_path:
         from sfx.seeds import best_seed
@@ -242,7 +250,7 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
                 break
             if time.perf_counter() >= deadline:
                 break
-            n = settings.samples_per_batch
+            n = max(settings.samples_per_batch, rm.n // 4)
             if max_samples is not None:
                 n = min(n, max_samples - drawn)
             X, E, m = rm.draw(n, local_path, local_w, settings.local_fraction, sig_lo, sig_hi)
@@ -324,7 +332,7 @@ def _refined(problem: EscapeProblem, path: np.ndarray, time_s: float, iterations
 def roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: int = 0,
             samples_per_batch: int = 100, k_factor: float = 1.0, k_max: int = 64,
             local_fraction: float = 0.5, sigma_min: float | None = None,
-            sigma_max: float | None = None, goal_samples: int = 16, dense_edges: bool = True,
+            sigma_max: float | None = None, goal_samples: int = 16, dense_edges: bool = False,
             seed_path: bool = False, refine: float = 0.0, gamma: float = 0.0,
             frame: int = 0) -> EscapeResult:
     """The bottleneck-roadmap estimate of the escape energy (module docstring).

@@ -12,12 +12,9 @@ import math
 
 import numpy as np
 
-from sfx.roadmap import core
+from sfx.roadmap import core, neighbours
 from sfx.roadmap.adapters import CompiledProblem, no_hits
 from sfx.roadmap.cspace import CSpace, rng_state
-
-GRID_CELLS = 1 << 20
-"""Size of the neighbour grid's cell table (cells)."""
 
 
 class Roadmap:
@@ -31,20 +28,20 @@ class Roadmap:
     seed : seed of the roadmap's random numbers.
     k_factor : neighbours per node in units of PRM*'s k = e (1 + 1/d) log n.
     k_max : at most this many neighbours per node.
+    slack : approximation factor of the neighbour search (1: exact k-nearest).
     dense : check accepted edges at the certificate's resolution too, so every forest
         edge passes :meth:`EscapeProblem.certify` (and a chain's edge maximum is the
         certificate's).
-    cells_per_node : density of the neighbour grid.
     record : keep up to this many collision-checked states (measurements).
     """
 
     def __init__(self, problem, kernels: CompiledProblem, cspace: CSpace, *, seed: int = 0,
-                 k_factor: float = 1.0, k_max: int = 64, dense: bool = True,
-                 cells_per_node: float = 0.125, record: int = 0) -> None:
+                 k_factor: float = 1.0, k_max: int = 64, slack: float = 1.0,
+                 dense: bool = True, record: int = 0) -> None:
         self.problem, self.kernels, self.cs = problem, kernels, cspace
         self.dim = cspace.dim
         self.k_factor, self.k_max, self.dense = float(k_factor), int(k_max), bool(dense)
-        self.cells_per_node = float(cells_per_node)
+        self.slack = float(slack)
         self.res = float(problem.resolution)
         self.res_dense = float(problem.resolution / problem.certify_factor)
         self.st = rng_state(seed)
@@ -58,10 +55,8 @@ class Roadmap:
         self.X = np.empty((0, self.dim))
         self.E = np.empty(0)
         self.goal = np.empty(0, np.uint8)
-        self.nxt = np.empty(0, np.int64)
-        self.head = np.full(GRID_CELLS, -1, np.int64)
-        self.gi = np.array([1, 1, 1, 16], np.int64)
-        self.gf = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
+        self.nn = neighbours.new_state(0)
+        self.dist = np.empty(0)
         self.fa = np.empty(0, np.int64)
         self.fb = np.empty(0, np.int64)
         self.fw = np.empty(0)
@@ -90,12 +85,12 @@ class Roadmap:
         E[:n] = self.E[:n]
         goal = np.zeros(cap, np.uint8)
         goal[:n] = self.goal[:n]
-        nxt = np.empty(cap, np.int64)
-        nxt[:n] = self.nxt[:n]
         fa, fb, fw = np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap)
         m = self.f_count
         fa[:m], fb[:m], fw[:m] = self.fa[:m], self.fb[:m], self.fw[:m]
-        self.X, self.E, self.goal, self.nxt = X, E, goal, nxt
+        self.X, self.E, self.goal = X, E, goal
+        self.nn = neighbours.grow_state(self.nn, cap)
+        self.dist = np.empty(cap)
         self.fa, self.fb, self.fw = fa, fb, fw
         self.parent = np.empty(cap + 1, np.int64)
         self.size = np.empty(cap + 1, np.int64)
@@ -149,9 +144,10 @@ class Roadmap:
             self._grow_cand(need)
         cs = self.cs
         core.add_nodes(X, E, np.ascontiguousarray(ok, dtype=np.bool_), m, np.uint8(goal),
-                       self.X, self.E, self.goal, self.cnt, self.head, self.nxt, self.gi,
-                       self.gf, self.ca, self.cb, self.ck, self.k_factor, self.k_max,
-                       cs.n_dof, self.limit, cs.ci, cs.cf, cs.jw, self.cells_per_node)
+                       self.X, self.E, self.goal, self.cnt, *self.nn, self.dist, self.ca,
+                       self.cb, self.ck, self.k_factor, self.k_max, self.slack, cs.n_dof,
+                       self.limit,
+                       cs.ci, cs.cf, cs.jw)
         return first
 
     def _grow_cand(self, m: int) -> None:
@@ -174,7 +170,7 @@ class Roadmap:
     def _precheck(self, c: int) -> None:
         """Batched fallback: every candidate edge checked before the pass (one
         ``in_collision`` call for the coarse states, one for the dense ones)."""
-        k, cs = self.kernels, self.cs
+        k = self.kernels
         self.cstat[:c] = core.UNKNOWN
         self.cw[:c] = np.maximum(self.E[self.ca[:c]], self.E[self.cb[:c]])
         todo = np.flatnonzero(self.ck[:c] < self.limit)
