@@ -179,7 +179,7 @@ def test_neighbours_against_brute_force(slack):
     nn = neighbours.new_state(n)
     dist = np.empty(n)
     for i in range(n):
-        neighbours.insert(X, i, *nn, cs.ci, cs.cf, cs.jw, dist)
+        neighbours.insert(X, i, *nn, cs.ci, cs.cf, cs.jw, dist, np.zeros(n), 1.0)
     assert nn[2].sum() + nn[4][0] == n  # levels and buffer hold every node once
     k = 20
     kd, ki = np.empty(k), np.empty(k, np.int64)

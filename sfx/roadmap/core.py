@@ -209,7 +209,7 @@ def add_nodes(Xn, En, ok, m, goal_flag, X, E, goal, cnt, ids, mu, sizes, buf, vs
                     ca[c], cb[c], ck[c] = i, j, lb
                     cnt[N_CAND] += 1
         cnt[N_NODES] = i + 1
-        insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist)
+        insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist, E, limit)
 
 
 # ----------------------------------------------------------------------------- edges

@@ -9,10 +9,11 @@ from its vantage point v cannot hold a point nearer to the query q than
 ``|d(q, v) - mu|``. Rotations weigh as much as positions here (R times the angle), which
 defeats grids over the positions.
 
-Dynamic (Bentley and Saxe 1980): level l holds either nothing or a tree of exactly
-``B 2^l`` nodes, and new nodes wait in a buffer of ``B``; a full buffer and the full levels
+Dynamic (Bentley and Saxe 1980): level l holds either nothing or a tree of at most
+``B 2^l`` nodes, and new nodes wait in a buffer of ``B``; a full buffer and the levels
 below the first empty one are merged into it (a binary counter), so each node is
-rebuilt O(log n) times. A query searches the buffer and every level.
+rebuilt O(log n) times. A query searches the buffer and every level. A merge drops the
+nodes above the roadmap's energy limit (they can no longer be an edge's end).
 
 State, all arrays: ``ids``/``mu`` (the levels' node ids and split radii, level l at offset
 ``B (2^l - 1)``), ``sizes`` (nodes in each level), ``buf`` (the buffer's node ids) and
@@ -52,6 +53,28 @@ def grow_state(state: tuple[np.ndarray, ...], capacity: int) -> tuple[np.ndarray
 
 
 @njit(cache=True)
+def _pick_vantage(X, ids, a, b, ci, cf, jw) -> None:
+    """Move to ``a`` the candidate (of 4, at fixed strides) whose distances to 16 others
+    spread most: vantage points far out in the set split it better (Yianilos 1993)."""
+    n = b - a
+    if n < 64:
+        return
+    best, best_var = a, -1.0
+    for c in range(4):
+        i = a + (c * n) // 4
+        m1 = m2 = 0.0
+        for r in range(16):
+            j = a + (r * n + n // 32 + 1) // 16
+            d = _distance(X[ids[i]], X[ids[j]], math.inf, ci, cf, jw, True)
+            m1 += d
+            m2 += d * d
+        var = m2 / 16.0 - (m1 / 16.0) ** 2
+        if var > best_var:
+            best, best_var = i, var
+    ids[a], ids[best] = ids[best], ids[a]
+
+
+@njit(cache=True)
 def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
     """Make ``ids[lo:hi]`` a vantage-point tree (implicit: range [a, b) has its vantage
     point at a, the inside at [a + 1, m) and the outside at [m, b),
@@ -66,6 +89,7 @@ def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
         if b - a <= LEAF:
             mu[a] = -1.0
             continue
+        _pick_vantage(X, ids, a, b, ci, cf, jw)
         v = X[ids[a]]
         for r in range(a + 1, b):
             dist[r - a - 1] = _distance(v, X[ids[r]], math.inf, ci, cf, jw, True)
@@ -81,8 +105,10 @@ def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
 
 
 @njit(cache=True)
-def insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist) -> None:
-    """Add node ``i``; ``dist``: scratch of at least as many floats as nodes."""
+def insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist, E, limit) -> None:
+    """Add node ``i``; ``dist``: scratch of at least as many floats as nodes. Nodes whose
+    energy ``E`` is not below ``limit`` (J) are dropped when their level is rebuilt: no
+    edge to them can lie below the limit, which only falls."""
     bucket = vs[1]
     buf[vs[0]] = i
     vs[0] += 1
@@ -94,17 +120,20 @@ def insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist) -> None:
     off = bucket * ((1 << j) - 1)
     t = off
     for r in range(bucket):
-        ids[t] = buf[r]
-        t += 1
+        if E[buf[r]] < limit:
+            ids[t] = buf[r]
+            t += 1
     for lvl in range(j):
         o = bucket * ((1 << lvl) - 1)
         for r in range(sizes[lvl]):
-            ids[t] = ids[o + r]
-            t += 1
+            if E[ids[o + r]] < limit:
+                ids[t] = ids[o + r]
+                t += 1
         sizes[lvl] = 0
-    sizes[j] = bucket << j
+    sizes[j] = t - off
     vs[0] = 0
-    _build(X, ids, mu, off, off + sizes[j], ci, cf, jw, dist)
+    if t > off:
+        _build(X, ids, mu, off, t, ci, cf, jw, dist)
 
 
 @njit(cache=True)
