@@ -130,13 +130,15 @@ def heap_push(keys, ids, n, k, i) -> int:
 
 @njit  # takes compiled functions: numba cannot cache it
 def draw(out, eout, n_draw, energy, eargs, limit, up_hi, path, path_w, n_path, local_frac,
-         sig_lo, sig_hi, st, ci, cf, lo, hi, bounded, jw, cnt, base) -> int:
+         sig_lo, sig_hi, st, ci, cf, lo, hi, bounded, jw, cnt, base, X, n_nodes) -> int:
     """Draw ``n_draw`` samples; keep those in bounds with E < ``limit`` (J, absolute) in
     ``out``/``eout``; return how many.
 
     A fraction ``local_frac`` is drawn near the current best path (``path[:n_path]``, its
     edges' maximum energies ``path_w``): half of them about its bottleneck edge, half
-    about a uniformly chosen edge, moved by a log-uniform step in [sig_lo, sig_hi] (m);
+    about a uniformly chosen edge, moved by a log-uniform step in [sig_lo, sig_hi] (m)
+    (before there is a path, about a uniformly chosen node of ``X[:n_nodes]``, which
+    grows the roadmap into narrow passages as expansive-space planners do);
     the rest uniformly in the bounds (the coordinate the energy is linear in below
     ``up_hi``: direct sampling of the sublevel set where the energy allows it).
     ``base``: scratch of one state.
@@ -149,9 +151,12 @@ def draw(out, eout, n_draw, energy, eargs, limit, up_hi, path, path_w, n_path, l
     for _ in range(n_draw):
         cnt[N_DRAWN] += 1
         x = out[kept]
-        if n_path > 1 and rng_uniform(st) < local_frac:
-            e = ib if rng_uniform(st) < 0.5 else int(rng_uniform(st) * (n_path - 1))
-            interpolate(path[e], path[e + 1], rng_uniform(st), ci, base)
+        if n_nodes > 0 and rng_uniform(st) < local_frac:
+            if n_path > 1:
+                e = ib if rng_uniform(st) < 0.5 else int(rng_uniform(st) * (n_path - 1))
+                interpolate(path[e], path[e + 1], rng_uniform(st), ci, base)
+            else:  # no path yet: expand the roadmap about a random node
+                base[:] = X[int(rng_uniform(st) * n_nodes)]
             sigma = sig_lo * math.exp(rng_uniform(st) * math.log(sig_hi / sig_lo))
             if not perturb(x, base, sigma, rng_uniform(st), st, ci, cf, jw, lo, hi, bounded):
                 cnt[N_REJ_C] += 1

@@ -7,7 +7,8 @@ cost-to-come search. The roadmap grows by batches, as BIT* does:
 1. draw ``samples_per_batch`` samples in the sublevel set ``E < E(x_init) + c`` of the
    best certified cost c so far (Eq. 3; uniform in the bounds, the height directly where
    the energy is linear in it, and a fraction ``local_fraction`` about the current best
-   path, half of those about its bottleneck edge);
+   path, half of those about its bottleneck edge, or about the roadmap's nodes while
+   there is no path);
 2. keep the collision-free ones as nodes, each with candidate edges to its
    k = k_factor e (1 + 1/d) log n nearest nodes (PRM*; k-nearest in the displacement
    metric, so its connection rule is PRM*'s and the roadmap asymptotically optimal);
@@ -61,8 +62,8 @@ class RoadmapSettings:
     k_max : at most this many neighbours per node.
     neighbour_slack : approximation factor of the k-nearest search (1: exact; s > 1:
         every neighbour found is at most s times as far as the true k-th nearest).
-    local_fraction : fraction of the samples drawn about the current best path once
-        there is one (0: uniform only, plain informed PRM*).
+    local_fraction : fraction of the samples drawn about the current best path (before
+        there is one: about the roadmap's nodes; 0: uniform only, plain informed PRM*).
     sigma_min, sigma_max : range of the local samples' step (m, largest point move);
         null: the motion-checking resolution and a quarter of the bounds' position
         extent.

@@ -119,7 +119,8 @@ class Roadmap:
         m = core.draw(out, eout, n, k.energy, k.eargs, self.limit, up_hi,
                       np.ascontiguousarray(path), np.ascontiguousarray(path_w, dtype=float),
                       len(path), float(local_frac), float(sig_lo), float(sig_hi), self.st,
-                      cs.ci, cs.cf, cs.lo, cs.hi, cs.bounded, cs.jw, self.cnt, self._x)
+                      cs.ci, cs.cf, cs.lo, cs.hi, cs.bounded, cs.jw, self.cnt, self._x,
+                      self.X, self.n)
         return out, eout, m
 
     def collide(self, X: np.ndarray, m: int) -> np.ndarray:
