@@ -10,10 +10,14 @@ cost-to-come search. The roadmap grows by batches, as BIT* does:
    path, half of those about its bottleneck edge, or about the roadmap's nodes while
    there is no path);
 2. keep the collision-free ones as nodes, each with candidate edges to its
-   k = k_factor e (1 + 1/d) log n nearest nodes (PRM*; k-nearest in the displacement
-   metric, so its connection rule is PRM*'s and the roadmap asymptotically optimal);
-3. run a lazy Kruskal pass: edges are checked (at the motion-checking resolution, then at
-   the certificate's) only when they would join two components;
+   k = k_factor e (1 + 1/d) log n nearest nodes in the displacement metric (PRM*'s rule;
+   with ``neighbour_slack`` 1 exactly the k nearest, so that the uniform share of the
+   samples makes the roadmap asymptotically optimal as PRM* is; the default 2 takes
+   approximate neighbours, each within twice the k-th nearest distance, which costs
+   a third of the exact search on the hook);
+3. run a lazy Kruskal pass: edges are checked (at the motion-checking resolution, and
+   with ``dense_edges`` at the certificate's too) only when they would join two
+   components;
 4. certify a path that lowers the bottleneck (:meth:`EscapeProblem.certify`, Eq. 4,
    dense) before it counts; a path that fails loses the failing edge and the pass runs
    again.
@@ -332,8 +336,9 @@ def _refined(problem: EscapeProblem, path: np.ndarray, time_s: float, iterations
 @register("roadmap")
 def roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: int = 0,
             samples_per_batch: int = 100, k_factor: float = 1.0, k_max: int = 64,
-            local_fraction: float = 0.5, sigma_min: float | None = None,
-            sigma_max: float | None = None, goal_samples: int = 16, dense_edges: bool = False,
+            neighbour_slack: float = 2.0, local_fraction: float = 0.5,
+            sigma_min: float | None = None, sigma_max: float | None = None,
+            goal_samples: int = 16, dense_edges: bool = False,
             seed_path: bool = False, refine: float = 0.0, gamma: float = 0.0,
             frame: int = 0) -> EscapeResult:
     """The bottleneck-roadmap estimate of the escape energy (module docstring).
@@ -348,7 +353,8 @@ def roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: int =
                             "0: the roadmap's bottleneck path minimises the energy cost only "
                             "(use estimator=optimal for the hybrid cost)")
     settings = RoadmapSettings(samples_per_batch=samples_per_batch, k_factor=k_factor,
-                               k_max=k_max, local_fraction=local_fraction, sigma_min=sigma_min,
+                               k_max=k_max, neighbour_slack=neighbour_slack,
+                               local_fraction=local_fraction, sigma_min=sigma_min,
                                sigma_max=sigma_max, goal_samples=goal_samples,
                                dense_edges=dense_edges)
     return run_roadmap(problem, budget=budget, seed=seed, settings=settings,
