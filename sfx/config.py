@@ -24,12 +24,14 @@ from sfx.estimators.binary import BinaryEstimator
 from sfx.estimators.conservative import ConservativeEstimator
 from sfx.estimators.grid import GridEstimator
 from sfx.estimators.optimal import OptimalEstimator
+from sfx.estimators.roadmap import RoadmapEstimator
 from sfx.planning.registry import PlannerSettings
 from sfx.scenarios import SCHEMAS as SCENARIOS
 from sfx.scenarios.ellipses import EllipsesScenario
 
 __all__ = ["ESTIMATOR_CONFIGS", "SCENARIOS", "BinaryEstimator", "Config",
            "ConservativeEstimator", "EllipsesScenario", "GridEstimator", "OptimalEstimator",
+           "RoadmapEstimator",
            "compose", "compose_dict", "conf_dir", "config_groups"]
 
 # ----------------------------------------------------------------------------- scenarios
@@ -122,6 +124,7 @@ ESTIMATOR_CONFIGS: dict[str, type] = {
     "conservative": ConservativeEstimator,
     "binary": BinaryEstimator,
     "grid": GridEstimator,
+    "roadmap": RoadmapEstimator,
 }
 
 

@@ -35,6 +35,10 @@ class EscapeResult:
     reference : the scenario's reference escape energy of this frame (J), if it has one.
     energy_scale, unit : the scenario's reporting unit: energy / energy_scale in ``unit``
         (the bowl study: e / (m g) in dm).
+    notes : what the estimator reports about how it ran, beside the estimate (the
+        roadmap: ``fallback``, what ran in batched Python calls and why, empty if
+        nothing; ``compile_s``, seconds compiling before the clock started; counts).
+        Not part of the store's key.
     """
 
     scenario: str
@@ -67,6 +71,7 @@ class EscapeResult:
     reference: float | None = None
     energy_scale: float = 1.0
     unit: str = "J"
+    notes: dict[str, Any] = field(default_factory=dict)
 
     @property
     def found(self) -> bool:

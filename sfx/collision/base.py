@@ -35,13 +35,26 @@ class CompiledKernel:
     model's flat configuration) and the arrays it needs, ``arrays``; other ``@njit``
     code calls it without a Python crossing (``kernel.hits(x, *kernel.arrays)``), and so
     can Python (:meth:`__call__`). It gives the same answer as ``in_collision``.
+
+    ``segment(a, b, *arrays) -> bool``, where the backend has an exact edge test: an
+    ``@njit`` function that is True when the straight edge a-b (the model's
+    interpolation) touches an obstacle, the compiled ``not motion_free(a, b)``; ``None``
+    where edges must be sampled. Both read the same ``arrays``.
     """
 
     hits: Any
     arrays: tuple[Any, ...]
+    segment: Any = None
 
     def __call__(self, x: Array) -> bool:
         return bool(self.hits(np.ascontiguousarray(x, dtype=np.float64), *self.arrays))
+
+    def segment_hits(self, a: Array, b: Array) -> bool:
+        """:attr:`segment` from Python (a ValueError where there is none)."""
+        if self.segment is None:
+            raise ValueError("this compiled kernel has no exact segment test")
+        return bool(self.segment(np.ascontiguousarray(a, dtype=np.float64),
+                                 np.ascontiguousarray(b, dtype=np.float64), *self.arrays))
 
 
 @runtime_checkable

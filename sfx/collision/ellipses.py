@@ -18,7 +18,8 @@ from numba import njit
 from sfx.collision.base import CollisionBase, CompiledKernel
 from sfx.errors import InvalidConfig
 
-__all__ = ["INSIDE", "EllipseWorld", "check_ellipses", "ellipse_hits_one"]
+__all__ = ["INSIDE", "EllipseWorld", "check_ellipses", "ellipse_hits_one",
+           "ellipse_segment_hits"]
 
 INSIDE = 1.0 - 1e-12
 """A point is inside an ellipse when its normalised radius^2 is below this: points within
@@ -52,7 +53,7 @@ class EllipseWorld(CollisionBase):
     def __init__(self, ellipses: Sequence[Sequence[float]] | np.ndarray) -> None:
         e = check_ellipses(ellipses)
         self.ellipses = e
-        self._c = e[:, :2]
+        self._c = np.ascontiguousarray(e[:, :2])
         self._inv_r = 1.0 / e[:, 2:]
         self.n_queries = 0
 
@@ -121,7 +122,7 @@ class EllipseWorld(CollisionBase):
         return out
 
     def compiled(self) -> CompiledKernel:
-        return CompiledKernel(ellipse_hits_one, (self._c, self._inv_r))
+        return CompiledKernel(ellipse_hits_one, (self._c, self._inv_r), ellipse_segment_hits)
 
 
 @njit(cache=True)
@@ -161,3 +162,10 @@ def _segment_hits(ax: Any, ay: Any, bx: Any, by: Any, c: Any, inv_r: Any) -> boo
 def ellipse_hits_one(x: Any, c: Any, inv_r: Any) -> bool:
     """Collision flag of one planar point ``x`` (2,) (the :class:`CompiledKernel`)."""
     return _point_hits(x[0], x[1], c, inv_r)
+
+
+@njit(cache=True)
+def ellipse_segment_hits(a: Any, b: Any, c: Any, inv_r: Any) -> bool:
+    """Whether the segment a-b (planar points (2,)) passes strictly inside an ellipse:
+    :meth:`EllipseWorld.motion_free` negated (the :class:`CompiledKernel`'s segment)."""
+    return _segment_hits(a[0], a[1], b[0], b[1], c, inv_r)

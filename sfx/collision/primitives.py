@@ -32,7 +32,7 @@ from sfx.collision.kernels import seg_seg_dist2
 from sfx.collision.world import CollisionWorld
 from sfx.geometry import Box, Capsule, Pose, Sphere, min_feature_size
 from sfx.objects.base import ObjectModel, RigidParts
-from sfx.objects.kernels import chain_kinematics
+from sfx.objects.kernels import chain_one
 from sfx.objects.quaternion import quat_multiply, quat_rotate, rotation_matrix
 
 __all__ = ["KernelCollision", "PrimitiveChainCollision", "PrimitiveRigidCollision",
@@ -281,11 +281,12 @@ def _polyline_one(v: Any, r: Any, caps: Any, boxes: Any, near_c: Any, near_b: An
 @njit(cache=True)
 def chain_hits_one(x: Any, lengths: Any, axis: Any, r: Any, caps: Any, boxes: Any) -> bool:
     """Collision flag of one flat chain configuration ``x``: its links' capsule axes
-    from :func:`sfx.objects.kernels.chain_kinematics`, radius ``r`` (m,) each."""
-    verts = chain_kinematics(x.reshape(1, x.shape[0]), lengths, axis)[2]
+    from :func:`sfx.objects.kernels.chain_one`, radius ``r`` (m,) each."""
+    verts = np.empty((lengths.shape[0] + 1, 3))
+    chain_one(x, lengths, axis, verts, verts, verts, False)
     near_c = np.empty(caps.shape[0], dtype=np.bool_)
     near_b = np.empty(boxes.shape[0], dtype=np.bool_)
-    return _polyline_one(verts[0], r, caps, boxes, near_c, near_b)
+    return _polyline_one(verts, r, caps, boxes, near_c, near_b)
 
 
 @njit(cache=True)

@@ -7,6 +7,8 @@ One module per estimator, each with its config dataclass (the schema of
 - ``binary.py``: Algo. 2, bisection on the sublevel threshold;
 - ``optimal.py``: energy-biased asymptotically optimal planning (Eq. 6, appendix Algo. 3);
 - ``grid.py``: exact bottleneck search on a grid, a certified bracket for dim <= 3;
+- ``roadmap.py``: a compiled bottleneck roadmap (gamma = 0; the machinery is
+  :mod:`sfx.roadmap`);
 
 ``sublevel.py`` holds the search Algo. 1 and 2 share, ``base.py`` the budget, the
 certified result and the registry (:func:`estimate`).

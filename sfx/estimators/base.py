@@ -120,7 +120,7 @@ ESTIMATORS: dict[str, EstimatorFn] = {}
 """Estimator functions by name (filled as their modules are imported)."""
 CONFIGS: dict[str, type] = {}
 """Their configuration dataclasses by name."""
-MODULES = ("optimal", "conservative", "binary", "grid")
+MODULES = ("optimal", "conservative", "binary", "grid", "roadmap")
 """The estimator modules of :mod:`sfx.estimators`."""
 
 C = TypeVar("C")

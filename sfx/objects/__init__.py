@@ -2,7 +2,8 @@
 
 * :class:`ObjectModel` (``base.py``): the Protocol every model fulfils -- its C-space
   (:class:`CSpace`: real blocks, an optional SE(3) block, bounded indices, up axis), its
-  energy (Eq. 1, 2) and how it moves, its goal condition, its collision geometry
+  energy (Eq. 1, 2) and how it moves (its displacement bound also as numbers:
+  :class:`DisplacementMetric`), its goal condition, its collision geometry
   (:class:`RigidParts` or :class:`PointChain`), its shapes at a configuration, and an
   optional compiled energy (:class:`CompiledEnergy`).
 * ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody`, ``chain.py``
@@ -21,6 +22,7 @@ from sfx.objects.band import Band
 from sfx.objects.base import (
     CompiledEnergy,
     CSpace,
+    DisplacementMetric,
     ObjectModel,
     PointChain,
     RigidParts,
@@ -42,6 +44,7 @@ __all__ = [
     "CSpace",
     "Chain",
     "CompiledEnergy",
+    "DisplacementMetric",
     "ObjectModel",
     "PointChain",
     "PointMass",

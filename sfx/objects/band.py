@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sfx.objects.base import Array, CompiledEnergy, CSpace, PointChain
+from sfx.objects.base import Array, CompiledEnergy, CSpace, DisplacementMetric, PointChain
 
 if TYPE_CHECKING:
     from sfx.geometry import Shape
@@ -150,6 +150,11 @@ class Band:
 
     def displacement(self, a: Array, b: Array) -> float:
         return float(np.max(np.linalg.norm((b - a).reshape(-1, 3), axis=1)))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """The largest move of one free point: ``n_points`` groups of 3."""
+        return DisplacementMetric(self.n_points, 3)
 
     def anchors(self, x: Array) -> Array:
         return np.asarray(x).reshape(*np.shape(x)[:-1], self.n_points, 3)

@@ -24,6 +24,7 @@ Array = NDArray[np.float64]
 __all__ = [
     "CSpace",
     "CompiledEnergy",
+    "DisplacementMetric",
     "ObjectModel",
     "PointChain",
     "RigidParts",
@@ -100,6 +101,67 @@ class CSpace:
             out.append(("real", i, i + n))
             i += n
         return out
+
+
+@dataclass(frozen=True)
+class DisplacementMetric:
+    """The displacement bound of :meth:`ObjectModel.displacement` as numbers (m) that
+    compiled code reads without knowing the model.
+
+    For configurations ``a``, ``b`` of a :class:`CSpace`::
+
+        d(a, b) = max_g |p_g(b) - p_g(a)| + rotation_reach * angle(q(a), q(b))
+                  + sum_i weights[i] |b[i] - a[i]|
+
+    * point groups ``p_g``: ``groups`` consecutive groups of ``group_size`` coordinates
+      from ``x[0]`` (a point mass: one group of its dimension; a rigid body or a chain: the
+      SE(3) block's position; a band: one group of 3 per free point), m;
+    * ``rotation_reach`` (m/rad): no point moves further than this times the rotation
+      angle of the SE(3) block's quaternion (``x[3:7]``; 0 without an SE(3) block);
+    * ``weights`` (m per unit of the coordinate, one per entry of ``x``, or empty for
+      none): coordinates counted linearly, e.g. a chain's joint ``j`` with the distance
+      from the joint to the chain's far end (m/rad).
+
+    It is a metric (a sum of maxima of norms, the SO(3) angle and weighted absolute
+    values), so a step of ``resolution`` in it moves no point of the object further than
+    ``resolution`` along the model's interpolation. :meth:`distance` is its numpy form;
+    the tests compare it with every model's ``displacement``.
+    """
+
+    groups: int
+    group_size: int
+    rotation_reach: float = 0.0
+    weights: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.groups < 1 or self.group_size < 1:
+            raise ValueError(f"DisplacementMetric groups = {self.groups}, group_size = "
+                             f"{self.group_size}: both must be >= 1")
+        if not (self.rotation_reach >= 0 and math.isfinite(self.rotation_reach)):
+            raise ValueError(f"DisplacementMetric.rotation_reach = {self.rotation_reach}: "
+                             "a finite length >= 0 (m/rad)")
+        if any(not (w >= 0 and math.isfinite(w)) for w in self.weights):
+            raise ValueError(f"DisplacementMetric.weights = {self.weights}: finite, >= 0")
+
+    def weight_vector(self, dim: int) -> Array:
+        """``weights`` as a (dim,) array (zeros where empty)."""
+        if not self.weights:
+            return np.zeros(dim)
+        if len(self.weights) != dim:
+            raise ValueError(f"DisplacementMetric.weights has {len(self.weights)} entries: "
+                             f"expected {dim}")
+        return np.asarray(self.weights, dtype=float)
+
+    def distance(self, space: CSpace, a: Array, b: Array) -> float:
+        """d(a, b) (m) of two configurations of ``space``."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        n = self.groups * self.group_size
+        d = float(np.max(np.linalg.norm((b[:n] - a[:n]).reshape(self.groups, -1), axis=1)))
+        q = space.quaternion
+        if q is not None and self.rotation_reach > 0:
+            dot = min(abs(float(np.dot(a[q], b[q]))), 1.0)
+            d += self.rotation_reach * 2.0 * math.acos(dot)
+        return d + float(np.dot(self.weight_vector(space.dim), np.abs(b - a)))
 
 
 @dataclass(frozen=True)
@@ -211,6 +273,11 @@ class ObjectModel(Protocol):
 
     def displacement(self, a: Array, b: Array) -> float:
         """Bound (m) on how far any point of the object moves along the edge a-b."""
+        ...
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """:meth:`displacement` as numbers compiled code reads (the same value)."""
         ...
 
     def anchors(self, x: Array) -> Array:

@@ -25,6 +25,7 @@ from sfx.objects.base import (
     Array,
     CompiledEnergy,
     CSpace,
+    DisplacementMetric,
     RigidParts,
     lift_paths,
     se3_perturb,
@@ -77,7 +78,14 @@ class Chain:
             if len(val) != want:
                 raise ValueError(f"Chain.{name} has {len(val)} entries: expected {want}")
         names = POSE_NAMES + tuple(f"a{j + 1}" for j in range(n - 1))
+        lengths = np.asarray(self.lengths, float)
+        # distance from joint j to the chain's far end, for j = 1..n_j (m: the lever arm)
+        beyond = np.cumsum(lengths[::-1])[::-1][1:] + self.radius
+        reach = 0.5 * self.lengths[0] + sum(self.lengths[1:]) + self.radius
         cache = {
+            "_beyond": beyond,
+            "_metric": DisplacementMetric(1, 3, rotation_reach=float(reach),
+                                          weights=(0.0,) * 7 + tuple(map(float, beyond))),
             "_space": CSpace((n - 1,) if n > 1 else (), True, 2, names),
             "_lengths": np.asarray(self.lengths, float),
             "_axis": np.asarray(self.joint_axis, float),
@@ -187,11 +195,14 @@ class Chain:
 
     def displacement(self, a: Array, b: Array) -> float:
         """Bound on how far any point of the chain moves along the edge a-b (m)."""
-        lengths = np.asarray(self.lengths)
-        # distance from joint j to the chain's far end, for j = 1..n_j
-        beyond = np.cumsum(lengths[::-1])[::-1][1:] + self.radius
+        beyond: Array = self._beyond  # type: ignore[attr-defined]
         d = np.linalg.norm(b[:3] - a[:3]) + self.reach * quat_angle(a[3:7], b[3:7])
         return float(d + np.sum(np.abs(b[7:] - a[7:]) * beyond))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """|dp| + reach * angle + sum_j (lever arm of joint j) |da_j|."""
+        return self._metric  # type: ignore[attr-defined, no-any-return]
 
     # ------------------------------------------------------------------ goal
     def anchors(self, x: Array) -> Array:

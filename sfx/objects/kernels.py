@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["band_energy", "band_energy_flat", "chain_energy_one", "chain_kinematics",
-           "linear_energy"]
+           "chain_one", "linear_energy"]
 
 
 @njit(cache=True, fastmath=False)
@@ -56,44 +56,61 @@ def linear_energy(x: Any, params: Any) -> float:
 
 
 @njit(cache=True)
-def chain_kinematics(x: np.ndarray, lengths: np.ndarray, axis: np.ndarray) -> Any:
-    """Link origins (N, n, 3), orientations (N, n, 4) and the links' axis polyline
-    (N, n + 1, 3) of chain configurations ``x`` (N, 7 + n - 1).
+def chain_one(x: Any, lengths: Any, axis: Any, pos: Any, quat: Any, verts: Any,
+              frames: Any) -> None:
+    """Forward kinematics of ONE flat chain configuration ``x`` into ``verts``
+    (n + 1, 3), the links' axis polyline, and with ``frames`` the link origins ``pos``
+    (n, 3) and orientations ``quat`` (n, 4): scalar arithmetic, no allocation (the
+    compiled collision and energy kernels' hot path; :func:`chain_kinematics` loops it).
 
     Link 0 is centred at the base pose and spans [-l_0/2, l_0/2] along its x axis; joint
     j turns link j about ``axis`` (in link j-1's frame) at link j-1's distal end.
     """
+    m = lengths.shape[0]
+    q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
+    px, py, pz = x[0], x[1], x[2]
+    for j in range(m):
+        if j > 0:
+            h = 0.5 * x[6 + j]
+            s, c = np.sin(h), np.cos(h)
+            b0, b1, b2, b3 = s * axis[0], s * axis[1], s * axis[2], c
+            q0, q1, q2, q3 = (q3 * b0 + q0 * b3 + q1 * b2 - q2 * b1,
+                              q3 * b1 - q0 * b2 + q1 * b3 + q2 * b0,
+                              q3 * b2 + q0 * b1 - q1 * b0 + q2 * b3,
+                              q3 * b3 - q0 * b0 - q1 * b1 - q2 * b2)
+        ex = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+        ey = 2.0 * (q0 * q1 + q2 * q3)
+        ez = 2.0 * (q0 * q2 - q1 * q3)
+        if frames:
+            pos[j, 0], pos[j, 1], pos[j, 2] = px, py, pz
+            quat[j, 0], quat[j, 1], quat[j, 2], quat[j, 3] = q0, q1, q2, q3
+        step = 0.5 * lengths[0] if j == 0 else lengths[j]
+        if j == 0:
+            verts[0, 0], verts[0, 1], verts[0, 2] = px - step * ex, py - step * ey, pz - step * ez
+        px, py, pz = px + step * ex, py + step * ey, pz + step * ez
+        verts[j + 1, 0], verts[j + 1, 1], verts[j + 1, 2] = px, py, pz
+
+
+@njit(cache=True)
+def chain_kinematics(x: np.ndarray, lengths: np.ndarray, axis: np.ndarray) -> Any:
+    """Link origins (N, n, 3), orientations (N, n, 4) and the links' axis polyline
+    (N, n + 1, 3) of chain configurations ``x`` (N, 7 + n - 1) (:func:`chain_one`)."""
     n, m = x.shape[0], lengths.shape[0]
     pos, quat, verts = np.empty((n, m, 3)), np.empty((n, m, 4)), np.empty((n, m + 1, 3))
     for i in range(n):
-        q, p = x[i, 3:7].copy(), x[i, :3].copy()
-        for j in range(m):
-            if j > 0:
-                h = 0.5 * x[i, 6 + j]
-                s, c = np.sin(h), np.cos(h)
-                b = np.array([s * axis[0], s * axis[1], s * axis[2], c])
-                q = np.array([q[3] * b[0] + q[0] * b[3] + q[1] * b[2] - q[2] * b[1],
-                              q[3] * b[1] - q[0] * b[2] + q[1] * b[3] + q[2] * b[0],
-                              q[3] * b[2] + q[0] * b[1] - q[1] * b[0] + q[2] * b[3],
-                              q[3] * b[3] - q[0] * b[0] - q[1] * b[1] - q[2] * b[2]])
-            ex = np.array([1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]),
-                           2.0 * (q[0] * q[1] + q[2] * q[3]), 2.0 * (q[0] * q[2] - q[1] * q[3])])
-            pos[i, j], quat[i, j] = p, q
-            step = 0.5 * lengths[0] if j == 0 else lengths[j]
-            if j == 0:
-                verts[i, 0] = p - step * ex
-            p = p + step * ex
-            verts[i, j + 1] = p
+        chain_one(x[i], lengths, axis, pos[i], quat[i], verts[i], True)
     return pos, quat, verts
 
 
 @njit(cache=True)
 def chain_energy_one(x: Any, lengths: Any, axis: Any, masses: Any, stiffness: Any, g: Any) -> float:
     """Eq. 1 of one flat chain configuration: sum m_i g z_i + sum 1/2 k_j a_j^2."""
-    verts = chain_kinematics(x.reshape(1, x.shape[0]), lengths, axis)[2]
+    m = lengths.shape[0]
+    verts = np.empty((m + 1, 3))
+    chain_one(x, lengths, axis, verts, verts, verts, False)
     e = 0.0
     for j in range(masses.shape[0]):
-        e += g[0] * masses[j] * 0.5 * (verts[0, j, 2] + verts[0, j + 1, 2])
+        e += g[0] * masses[j] * 0.5 * (verts[j, 2] + verts[j + 1, 2])
     for j in range(stiffness.shape[0]):
         a = x[7 + j]
         e += 0.5 * stiffness[j] * a * a

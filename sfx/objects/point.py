@@ -9,7 +9,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from sfx.objects.base import Array, CompiledEnergy, CSpace, PointChain, lift_paths
+from sfx.objects.base import (
+    Array,
+    CompiledEnergy,
+    CSpace,
+    DisplacementMetric,
+    PointChain,
+    lift_paths,
+)
 
 if TYPE_CHECKING:
     from sfx.geometry import Shape
@@ -72,6 +79,11 @@ class PointMass:
     def displacement(self, a: Array, b: Array) -> float:
         """Distance the point moves along the edge a-b (m)."""
         return float(np.linalg.norm(b - a))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """|b - a|: one point group of ``dim`` coordinates."""
+        return DisplacementMetric(1, self.dim)
 
     def anchors(self, x: Array) -> Array:
         return np.asarray(x)[..., None, :]

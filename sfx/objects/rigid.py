@@ -13,6 +13,7 @@ from sfx.objects.base import (
     Array,
     CompiledEnergy,
     CSpace,
+    DisplacementMetric,
     RigidParts,
     lift_paths,
     se3_perturb,
@@ -80,6 +81,11 @@ class RigidBody:
     def displacement(self, a: Array, b: Array) -> float:
         """Bound on the distance any point of the body moves: |dp| + R * angle."""
         return float(np.linalg.norm(b[:3] - a[:3]) + self.radius * quat_angle(a[3:7], b[3:7]))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """|dp| + R * angle: the position as one point group, R the bounding radius."""
+        return DisplacementMetric(1, 3, rotation_reach=self.radius)
 
     def anchors(self, x: Array) -> Array:
         return np.asarray(x)[..., None, :3]

@@ -18,9 +18,10 @@ the previous spanning forest plus the new candidate edges, and stops at the firs
 of start and goal: the later edges (keys at or above the bottleneck) cannot give a
 lower one and are dropped.
 
-Every function with a ``hits`` or ``energy`` argument takes a compiled (numba) function
-``hits(x, *hargs) -> bool`` / ``energy(x, *eargs) -> float`` for one flat configuration
-and its arrays (:mod:`sfx.roadmap.adapters`); the others are generic and cached.
+Every function with a ``hits``, ``energy`` or ``seg`` argument takes a compiled (numba)
+function ``hits(x, *hargs) -> bool`` / ``energy(x, *eargs) -> float`` for one flat
+configuration and its arrays, as a first-class function (:mod:`sfx.roadmap.kernels`:
+called through :func:`sfx.roadmap.kernels.call`, cached like the others).
 
 Counters ``cnt`` (int64): see :data:`COUNTERS`.
 """
@@ -128,11 +129,13 @@ def heap_push(keys, ids, n, k, i) -> int:
 # ----------------------------------------------------------------------------- nodes
 
 
-@njit  # takes compiled functions: numba cannot cache it
-def draw(out, eout, n_draw, energy, eargs, limit, up_hi, path, path_w, n_path, local_frac,
-         sig_lo, sig_hi, st, ci, cf, lo, hi, bounded, jw, cnt, base, X, n_nodes) -> int:
+@njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
+def draw(out, eout, n_draw, energy, eargs, with_energy, limit, up_hi, path, path_w, n_path,
+         local_frac, sig_lo, sig_hi, st, ci, cf, lo, hi, bounded, jw, cnt, base, X,
+         n_nodes) -> int:
     """Draw ``n_draw`` samples; keep those in bounds with E < ``limit`` (J, absolute) in
-    ``out``/``eout``; return how many.
+    ``out``/``eout``; return how many (without ``with_energy``: every sample in bounds,
+    its energy left to the caller).
 
     A fraction ``local_frac`` is drawn near the current best path (``path[:n_path]``, its
     edges' maximum energies ``path_w``): half of them about its bottleneck edge, half
@@ -163,6 +166,9 @@ def draw(out, eout, n_draw, energy, eargs, limit, up_hi, path, path_w, n_path, l
                 continue
         else:
             sample_uniform(x, st, ci, lo, hi, bounded, up_hi)
+        if not with_energy:
+            kept += 1
+            continue
         ex = energy(x, *eargs)
         if not ex < limit:
             cnt[N_REJ_E] += 1
@@ -172,7 +178,7 @@ def draw(out, eout, n_draw, energy, eargs, limit, up_hi, path, path_w, n_path, l
     return kept
 
 
-@njit  # takes compiled functions: numba cannot cache it
+@njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
 def batch_hits(hits, hargs, X, n, out, cnt, rec) -> None:
     """Collision flags of ``X[:n]`` into ``out`` (compiled kernel); states recorded into
     ``rec`` while it has room (measurements)."""
@@ -226,7 +232,7 @@ def bisection_scratch(n):
     return np.empty(2 * n + 2, dtype=np.int64), np.empty(2 * n + 2, dtype=np.int64)
 
 
-@njit  # takes compiled functions: numba cannot cache it
+@njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
 def check_edge(a, b, ea, eb, hits, hargs, energy, eargs, seg, sargs, exact, endpoint_exact,
                res, res_dense, dense, limit, ci, cf, jw, cnt, rec, x, qlo, qhi):
     """Check the straight edge a-b: (status, maximum energy along it, J).
@@ -305,7 +311,7 @@ def check_edge(a, b, ea, eb, hits, hargs, energy, eargs, seg, sargs, exact, endp
     return VALID, w
 
 
-@njit  # takes compiled functions: numba cannot cache it
+@njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
 def kruskal(X, E, goal, ma, mb, mw, m_count, ca, cb, ck, cstat, cw, c_count, limit,
             out_a, out_b, out_w, parent, size, hk, hi_, hits, hargs, energy, eargs, seg, sargs,
             exact, endpoint_exact, res, res_dense, dense, ci, cf, jw, cnt, rec, x, qlo, qhi):
@@ -447,7 +453,7 @@ def edge_states(X, ca, cb, idx, m, res, ci, cf, jw, out, offsets) -> int:
     return t
 
 
-@njit  # takes compiled functions: numba cannot cache it
+@njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
 def batch_energy(energy, eargs, X, n, out) -> None:
     """Energies (J) of ``X[:n]`` into ``out`` by a compiled energy."""
     for i in range(n):

@@ -1,28 +1,28 @@
 """The compiled C-space layer of the roadmap: bounds, metric, interpolation and sampling.
 
-A flat configuration (:mod:`sfx.models`) is described by a few arrays that compiled code
-reads without knowing the model:
+A flat configuration is described by a few arrays that compiled code reads without
+knowing the model, built by :func:`compiled_space` from the model's contract alone
+(:class:`~sfx.objects.CSpace`, :class:`~sfx.objects.DisplacementMetric`,
+``linear_energy``) and the problem's bounds:
 
-* ``ci = [dim, quat, groups, group_size, up, joint0]``: the quaternion block
-  ``x[quat:quat + 4] = [qx, qy, qz, qw]`` (``-1``: none), ``groups`` position groups of
-  ``group_size`` coordinates at the front of ``x`` (a point mass: one group of ``dim``; a
-  rigid body or a chain: one group of 3, its position or base; a band: one group of 3 per
-  key point), ``up``, the coordinate the energy is linear in (``-1``: none), and
-  ``joint0``, the first joint coordinate (the joints run to the end; ``dim``: none);
-* ``cf = [R, lin]``: the rotation's reach ``R`` (m: the object's bounding radius, the
-  chain's reach) and ``lin`` (J/m: ``E = lin * x[up]`` exactly when > 0, point masses and
-  rigid bodies);
+* ``ci = [dim, quat, groups, group_size, up, w_lo, w_hi]``: the quaternion block
+  ``x[quat:quat + 4] = [qx, qy, qz, qw]`` (``-1``: none), ``groups`` point groups of
+  ``group_size`` coordinates at the front of ``x`` (the metric's), ``up``, the
+  coordinate the energy is linear in (``-1``: none), and ``w_lo:w_hi``, the range of the
+  coordinates with a metric weight (``w_lo = w_hi``: none);
+* ``cf = [R, lin]``: the rotation's reach ``R`` (m/rad, the metric's ``rotation_reach``)
+  and ``lin`` (J/m: ``E = lin * x[up]`` exactly when > 0, point masses and rigid bodies);
 * ``lo``, ``hi``: bounds of the bounded coordinates (m, rad; ``bounded`` says which),
-  ``jw``: the weight (m/rad) of each joint coordinate in the metric.
+  ``jw``: the metric weight of each coordinate (m per unit; 0 for most).
 
-The metric is the models' displacement bound (``model.displacement``, m): the largest
-distance any point of the object can move along the straight edge,
+The metric is the models' displacement bound (``model.displacement``, m):
 ``max_g |dp_g| + R * angle(q_a, q_b) + sum_j jw_j |da_j|``, so a step of the problem's
 resolution in this metric moves no point of the object further than the resolution. The
 interpolation is linear in every coordinate but the quaternion, which is slerped on the
-shorter arc (as :func:`sfx.models.slerp`, OMPL's SO(3) space); orientations are sampled
-uniformly on SO(3) (Shoemake). Random numbers come from a splitmix64 generator whose
-state is one ``uint64`` array: a run is reproducible from its seed whatever else runs.
+shorter arc (as :func:`sfx.objects.quaternion.slerp`, OMPL's SO(3) space); orientations
+are sampled uniformly on SO(3) (Shoemake). Random numbers come from a splitmix64
+generator whose state is one ``uint64`` array: a run is reproducible from its seed
+whatever else runs.
 """
 
 from __future__ import annotations
@@ -32,8 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-
-from sfx.models import Band, Chain, PointMass, RigidBody
 
 # ----------------------------------------------------------------------------- random numbers
 
@@ -99,42 +97,36 @@ def _acos01(x) -> float:
 
 
 @njit(cache=True, inline="always")
-def _distance(a, b, bound, ci, cf, jw, fast) -> float:
-    """The metric, specialised by layout (a rigid body or chain: position, quaternion,
-    joints; a band: points; a point mass); ``bound``: stop early above it."""
+def bounded_distance(a, b, bound, ci, cf, jw, fast) -> float:
+    """The metric; ``bound``: stop early (returning ``bound``) once the point groups alone
+    reach it; ``fast``: the angle by :func:`_acos01`."""
+    gs = ci[3]
+    b2 = bound * bound
+    m2 = 0.0
+    for k in range(0, ci[2] * gs, gs):  # the largest move of one point group
+        s = 0.0
+        for r in range(k, k + gs):
+            d = b[r] - a[r]
+            s += d * d
+        if s > m2:
+            if s >= b2:
+                return bound
+            m2 = s
+    m = math.sqrt(m2)
     qi = ci[1]
-    if qi >= 0:  # position (3), quaternion at qi, joints from ci[5]
-        dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-        m = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if m >= bound:
-            return bound
+    if qi >= 0:
         d = min(abs(a[qi] * b[qi] + a[qi + 1] * b[qi + 1] + a[qi + 2] * b[qi + 2]
                     + a[qi + 3] * b[qi + 3]), 1.0)
         m += cf[0] * 2.0 * (_acos01(d) if fast else math.acos(d))
-        for j in range(ci[5], ci[0]):
-            m += jw[j] * abs(b[j] - a[j])
-        return m
-    b2 = bound * bound
-    m2 = 0.0
-    if ci[3] == 3:  # points of a band: the largest move of one
-        for k in range(0, 3 * ci[2], 3):
-            dx, dy, dz = b[k] - a[k], b[k + 1] - a[k + 1], b[k + 2] - a[k + 2]
-            s = dx * dx + dy * dy + dz * dz
-            if s > m2:
-                if s >= b2:
-                    return bound
-                m2 = s
-        return math.sqrt(m2)
-    for k in range(ci[3]):  # a point mass
-        d = b[k] - a[k]
-        m2 += d * d
-    return math.sqrt(m2)
+    for j in range(ci[5], ci[6]):
+        m += jw[j] * abs(b[j] - a[j])
+    return m
 
 
 @njit(cache=True)
 def distance(a, b, ci, cf, jw) -> float:
     """The displacement bound (m) of the edge a-b (module docstring)."""
-    return _distance(a, b, math.inf, ci, cf, jw, False)
+    return bounded_distance(a, b, math.inf, ci, cf, jw, False)
 
 
 @njit(cache=True)
@@ -142,7 +134,7 @@ def near_distance(a, b, bound, ci, cf, jw) -> float:
     """:func:`distance` within 5e-8 R m (the angle within 4.4e-8 rad) if it is below
     ``bound``, else some value >= ``bound`` (the orientation and joints are skipped
     once the positions alone reach it): the neighbour search's distance."""
-    return _distance(a, b, bound, ci, cf, jw, True)
+    return bounded_distance(a, b, bound, ci, cf, jw, True)
 
 
 @njit(cache=True)
@@ -244,16 +236,16 @@ def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded) -> bool
 
 
 @dataclass(frozen=True)
-class CSpace:
-    """The arrays the compiled roadmap reads (module docstring); built by :func:`cspace_of`.
+class CompiledSpace:
+    """The arrays the compiled roadmap reads (module docstring); :func:`compiled_space`.
 
     Attributes
     ----------
-    ci : int64 ``[dim, quat, groups, group_size, up, joint0]``.
-    cf : float64 ``[R (m), lin (J/m)]``.
+    ci : int64 ``[dim, quat, groups, group_size, up, w_lo, w_hi]``.
+    cf : float64 ``[R (m/rad), lin (J/m)]``.
     lo, hi : bounds of every coordinate (m, rad; only ``bounded`` ones are read).
     bounded : uint8 mask of the bounded coordinates.
-    jw : metric weight (m/rad) of each coordinate that is a joint angle (0 elsewhere).
+    jw : metric weight of each coordinate (m per unit; 0 for most).
     n_dof : degrees of freedom (the quaternion counts 3).
     """
 
@@ -277,28 +269,35 @@ class CSpace:
     def lin(self) -> float:
         return float(self.cf[1])
 
+    @property
+    def positions(self) -> np.ndarray:
+        """Indices of the metric's point-group coordinates."""
+        return np.arange(int(self.ci[2]) * int(self.ci[3]))
 
-def cspace_of(model, low: np.ndarray, high: np.ndarray) -> CSpace:
-    """The C-space description of ``model`` within the problem's bounds ``low``/``high``
-    (of ``model.bounded_indices``)."""
-    dim = int(model.dim)
+
+def compiled_space(model, low: np.ndarray, high: np.ndarray) -> CompiledSpace:
+    """The compiled description of ``model``'s C-space within the problem's bounds
+    ``low``/``high`` (of ``model.bounded_indices``), from its contract: ``space``
+    (layout, quaternion, bounded coordinates), ``metric`` (the displacement bound) and
+    ``linear_energy``."""
+    space, metric = model.space, model.metric
+    dim = int(space.dim)
     lo, hi = np.full(dim, -np.inf), np.full(dim, np.inf)
-    idx = np.asarray(model.bounded_indices, dtype=np.int64)
+    idx = np.asarray(space.bounded_indices, dtype=np.int64)
     lo[idx], hi[idx] = np.asarray(low, float), np.asarray(high, float)
     bounded = np.zeros(dim, np.uint8)
     bounded[idx] = 1
-    jw = np.zeros(dim)
-    if isinstance(model, PointMass):
-        ci, cf = [dim, -1, 1, dim, dim - 1, dim], [0.0, model.mass * model.g]
-    elif isinstance(model, RigidBody):
-        ci, cf = [dim, 3, 1, 3, 2, dim], [model.radius, model.mass * model.g]
-    elif isinstance(model, Chain):
-        lengths = np.asarray(model.lengths, float)
-        jw[7:] = np.cumsum(lengths[::-1])[::-1][1:] + model.radius  # as Chain.displacement
-        ci, cf = [dim, 3, 1, 3, -1, 7], [model.reach, 0.0]
-    elif isinstance(model, Band):
-        ci, cf = [dim, -1, model.n_points, 3, -1, dim], [0.0, 0.0]
-    else:
-        raise TypeError(f"no C-space description for model kind {model.kind!r}")
-    return CSpace(np.asarray(ci, np.int64), np.asarray(cf, float), lo, hi, bounded, jw,
-                  int(model.n_dof))
+    if metric.groups * metric.group_size > dim:
+        raise ValueError(f"{type(model).__name__}.metric: {metric.groups} groups of "
+                         f"{metric.group_size} coordinates exceed dim = {dim}")
+    jw = np.ascontiguousarray(metric.weight_vector(dim))
+    nz = np.flatnonzero(jw)
+    w_lo, w_hi = (int(nz[0]), int(nz[-1]) + 1) if len(nz) else (dim, dim)
+    q = space.quaternion
+    qi = -1 if q is None else int(q.start)
+    lin = model.linear_energy
+    up, c = (int(lin[0]), float(lin[1])) if lin is not None else (-1, 0.0)
+    ci = [dim, qi, metric.groups, metric.group_size, up, w_lo, w_hi]
+    cf = [float(metric.rotation_reach) if qi >= 0 else 0.0, c]
+    return CompiledSpace(np.asarray(ci, np.int64), np.asarray(cf, float), lo, hi, bounded, jw,
+                         int(space.n_dof))

@@ -1,4 +1,4 @@
-"""``estimator=roadmap``: an anytime, asymptotically optimal bottleneck roadmap (gamma = 0).
+"""The roadmap estimator's run (:mod:`sfx.estimators.roadmap` registers it).
 
 For the energy cost of Eq. 4 (gamma = 0) the best escape path through a roadmap is its
 bottleneck path, found by a lazy Kruskal pass (:mod:`sfx.roadmap.core`) instead of a
@@ -13,8 +13,7 @@ cost-to-come search. The roadmap grows by batches, as BIT* does:
    k = k_factor e (1 + 1/d) log n nearest nodes in the displacement metric (PRM*'s rule;
    with ``neighbour_slack`` 1 exactly the k nearest, so that the uniform share of the
    samples makes the roadmap asymptotically optimal as PRM* is; the default 2 takes
-   approximate neighbours, each within twice the k-th nearest distance, which costs
-   a third of the exact search on the hook);
+   approximate neighbours, each within twice the k-th nearest distance);
 3. run a lazy Kruskal pass: edges are checked (at the motion-checking resolution, and
    with ``dense_edges`` at the certificate's too) only when they would join two
    components;
@@ -22,13 +21,15 @@ cost-to-come search. The roadmap grows by batches, as BIT* does:
    dense) before it counts; a path that fails loses the failing edge and the pass runs
    again.
 
-Every step runs in compiled code with the problem's compiled collision and energy
-kernels (:mod:`sfx.roadmap.adapters`); a collision test without one is called once per
-batch with all the batch's states (the result's ``planner`` says ``batched``). A fixed
-seed and a sample budget (``budget.iterations``: samples drawn) give bit-identical
-results; ``budget.time_s`` is a safety net. Seed paths (:mod:`sfx.seeds`) enter the
-roadmap as nodes and edges, and bottleneck refinement (:mod:`sfx.refine`) can spend a
-fraction of the budget on the final path, as for the optimal estimator.
+Every step runs in compiled code with the problem's kernels (:mod:`sfx.roadmap.kernels`);
+a collision test without a compiled kernel (or a model without a compiled energy) is
+called once per batch with all the batch's states, and the result says so
+(``notes["fallback"]``). Compilation (or loading numba's cached code) happens before
+the clock starts: ``notes["compile_s"]``. A fixed seed and a sample budget
+(``budget.iterations``: samples drawn) give bit-identical results; ``budget.time_s`` is a
+safety net. Seed paths (:mod:`sfx.seeds`) enter the roadmap as nodes and edges, and
+bottleneck refinement (:mod:`sfx.refine`) can spend a fraction of the budget on the
+final path, as for the optimal estimator.
 """
 
 from __future__ import annotations
@@ -37,92 +38,41 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sfx.errors import InvalidConfig
-from sfx.estimators.base import Budget, certified_result, register
+from sfx.estimators.base import Budget, certified_result
 from sfx.planning import Counters
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
 from sfx.roadmap import core
-from sfx.roadmap.adapters import compile_problem
-from sfx.roadmap.cspace import cspace_of
+from sfx.roadmap.cspace import CompiledSpace, compiled_space
 from sfx.roadmap.graph import Roadmap
+from sfx.roadmap.kernels import ProblemKernels, kernels_of
+
+if TYPE_CHECKING:
+    from sfx.estimators.roadmap import RoadmapEstimator
 
 log = logging.getLogger(__name__)
 
 
-@dataclass(frozen=True)
-class RoadmapSettings:
-    """Settings of the roadmap estimator (units in brackets).
-
-    Attributes
-    ----------
-    samples_per_batch : samples drawn per batch (each batch ends with a Kruskal pass,
-        whose cost grows with the roadmap: a batch draws at least a quarter as many
-        samples as the roadmap has nodes).
-    k_factor : neighbours per node in units of PRM*'s k = e (1 + 1/d) log n.
-    k_max : at most this many neighbours per node.
-    neighbour_slack : approximation factor of the k-nearest search (1: exact; s > 1:
-        every neighbour found is at most s times as far as the true k-th nearest).
-    local_fraction : fraction of the samples drawn about the current best path (before
-        there is one: about the roadmap's nodes; 0: uniform only, plain informed PRM*).
-    sigma_min, sigma_max : range of the local samples' step (m, largest point move);
-        null: the motion-checking resolution and a quarter of the bounds' position
-        extent.
-    goal_samples : goal states drawn (the model's goal sampler) before the first batch;
-        one more per batch up to four times as many.
-    dense_edges : check accepted edges at the certificate's resolution too (every
-        forest edge then passes the certificate, at 8 times the checks; off: a path that
-        fails the certificate loses its failing edge and the pass runs again).
-    """
-
-    samples_per_batch: int = 100
-    k_factor: float = 1.0
-    k_max: int = 64
-    neighbour_slack: float = 2.0
-    local_fraction: float = 0.5
-    sigma_min: float | None = None
-    sigma_max: float | None = None
-    goal_samples: int = 16
-    dense_edges: bool = False
-
-    def __post_init__(self) -> None:
-        checks = {
-            "samples_per_batch": (self.samples_per_batch, isinstance(self.samples_per_batch, int)
-                                  and self.samples_per_batch >= 1, "an integer >= 1"),
-            "k_factor": (self.k_factor, self.k_factor > 0 and math.isfinite(self.k_factor),
-                         "a positive number"),
-            "k_max": (self.k_max, isinstance(self.k_max, int) and self.k_max >= 1,
-                      "an integer >= 1"),
-            "neighbour_slack": (self.neighbour_slack, self.neighbour_slack >= 1.0
-                                and math.isfinite(self.neighbour_slack), "a number >= 1"),
-            "local_fraction": (self.local_fraction, 0.0 <= self.local_fraction <= 1.0,
-                               "a fraction in [0, 1]"),
-            "goal_samples": (self.goal_samples, isinstance(self.goal_samples, int)
-                             and self.goal_samples >= 1, "an integer >= 1"),
-        }
-        for name in ("sigma_min", "sigma_max"):
-            v = getattr(self, name)
-            checks[name] = (v, v is None or (v > 0 and math.isfinite(v)),
-                            "null or a positive step in metres")
-        for name, (value, ok, valid) in checks.items():
-            if not ok:
-                raise InvalidConfig(f"estimator.{name}", value, valid)
-        if (self.sigma_min is not None and self.sigma_max is not None
-                and self.sigma_max < self.sigma_min):
-            raise InvalidConfig("estimator.sigma_max", self.sigma_max,
-                                f"a step >= sigma_min = {self.sigma_min} m")
-
-
 @dataclass
 class RoadmapStats:
-    """What one run did (counts, and its seconds on a shared machine)."""
+    """What one run did (counts, and its seconds on a shared machine).
 
-    backend: str
+    ``collision``: the collision test's class; ``compiled``: no batched Python calls;
+    ``fallback``: what ran batched and why (empty if nothing); ``compile_s``: seconds
+    compiling or loading the compiled code before the run (not charged to its budget);
+    ``seed_s``, ``roadmap_s``, ``certify_s`` (within ``roadmap_s``), ``refine_s``: the
+    run's phases (s).
+    """
+
+    collision: str
     compiled: bool
+    fallback: str
     compile_s: float
+    seed_s: float = 0.0
     samples: int = 0
     batches: int = 0
     nodes: int = 0
@@ -137,15 +87,19 @@ class RoadmapStats:
     rejected: dict = field(default_factory=dict)
 
 
-_WARM: dict[tuple, float] = {}
-"""Seconds spent compiling, per kernel pair (compiled once per process)."""
+@dataclass
+class RoadmapRun:
+    """A run's result, its statistics and its final roadmap (measurements)."""
+
+    result: EscapeResult
+    stats: RoadmapStats
+    roadmap: Roadmap
 
 
-def _warm_up(problem: EscapeProblem, kernels, cs) -> float:
-    """Compile the roadmap's functions for these kernels (on a throwaway roadmap)."""
-    key = (kernels.hits, kernels.energy, kernels.seg, kernels.backend)
-    if key in _WARM:
-        return 0.0
+def warm_up(problem: EscapeProblem, kernels: ProblemKernels, cs: CompiledSpace) -> float:
+    """Compile (or load from numba's cache) every compiled function a run of ``problem``
+    calls, on a throwaway roadmap; returns the seconds it took (about 0 once done in
+    this process for kernels of the same argument types)."""
     t0 = time.perf_counter()
     rm = Roadmap(problem, kernels, cs, seed=12345, record=1)
     for _ in range(2):
@@ -155,16 +109,14 @@ def _warm_up(problem: EscapeProblem, kernels, cs) -> float:
         rm.path()
     x = problem.start[None]
     rm.draw(2, x.repeat(2, 0), np.zeros(1), 1.0, problem.resolution, 2 * problem.resolution)
-    _WARM[key] = time.perf_counter() - t0
-    return _WARM[key]
+    return time.perf_counter() - t0
 
 
-def _sigma_range(problem: EscapeProblem, cs, settings: RoadmapSettings) -> tuple[float, float]:
-    lo_s = settings.sigma_min or problem.resolution
-    groups, gs = int(cs.ci[2]), int(cs.ci[3])
-    pos = np.arange(groups * gs)
-    ext = cs.hi[pos] - cs.lo[pos]
-    hi_s = settings.sigma_max or 0.25 * float(np.mean(ext[np.isfinite(ext)]))
+def _sigma_range(problem: EscapeProblem, cs: CompiledSpace,
+                 cfg: RoadmapEstimator) -> tuple[float, float]:
+    lo_s = cfg.sigma_min or problem.resolution
+    ext = cs.hi[cs.positions] - cs.lo[cs.positions]
+    hi_s = cfg.sigma_max or 0.25 * float(np.mean(ext[np.isfinite(ext)]))
     return float(lo_s), float(max(hi_s, lo_s))
 
 
@@ -176,7 +128,7 @@ def _goal_states(problem: EscapeProblem, rm: Roadmap, rng: np.random.Generator,
     added = 0
     for _ in range(50):
         X = np.array([m.sample_goal(rng, lo, hi) for _ in range(n - added)])
-        E = np.array([float(rm.kernels.energy(x, *rm.kernels.eargs)) for x in X])
+        E = rm.energies(X)
         ok = problem.in_bounds(X) & (E < rm.limit)
         ok[ok] = ~rm.collide(np.ascontiguousarray(X[ok]), int(ok.sum()))
         rm.add(X, E, ok, len(X), goal=True)
@@ -189,7 +141,7 @@ def _goal_states(problem: EscapeProblem, rm: Roadmap, rng: np.random.Generator,
 def _add_seed(problem: EscapeProblem, rm: Roadmap, path: np.ndarray) -> None:
     """A certified seed path's waypoints as nodes, its edges as candidates."""
     pts = np.ascontiguousarray(path[1:])
-    E = np.array([float(rm.kernels.energy(x, *rm.kernels.eargs)) for x in pts])
+    E = rm.energies(pts)
     ok = np.ones(len(pts), bool)
     first = rm.add(pts[:-1], E[:-1], ok[:-1], len(pts) - 1)
     last = rm.add(pts[-1:], E[-1:], ok[-1:], 1, goal=True)
@@ -208,41 +160,41 @@ def _failing_edge(problem: EscapeProblem, path: np.ndarray) -> int:
     return -1
 
 
-def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: int = 0,
-                settings: RoadmapSettings | None = None, seed_path: bool = False,
-                refine: float = 0.0, frame: int = 0,
-                record: int = 0) -> tuple[EscapeResult, RoadmapStats, Roadmap]:
-    """The roadmap estimator with its run statistics and its final roadmap
-    (``record``: keep that many collision-checked states, for measurements)."""
-    settings = settings or RoadmapSettings()
-    if not (0.0 <= refine < 1.0):
-        raise InvalidConfig("estimator.refine", refine, "a fraction of the budget in [0, 1)")
+def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
+                budget: Budget | None = None, seed: int = 0, frame: int = 0,
+                record: int = 0) -> RoadmapRun:
+    """The roadmap estimator (module docstring) with its settings ``cfg``
+    (:class:`sfx.estimators.roadmap.RoadmapEstimator`), its run statistics and its final
+    roadmap (``record``: keep that many collision-checked states, for measurements)."""
+    cfg.validate()
     budget = budget or Budget()
-    kernels = compile_problem(problem)
-    cs = cspace_of(problem.model, problem.low, problem.high)
-    compile_s = _warm_up(problem, kernels, cs)
+    refine = float(cfg.refine)
+    tc = time.perf_counter()
+    kernels = kernels_of(problem)
+    cs = compiled_space(problem.model, problem.low, problem.high)
+    warm_up(problem, kernels, cs)
+    compile_s = time.perf_counter() - tc
     max_samples, refine_its = budget.iterations, None
     if max_samples is not None and refine > 0:  # a deterministic split of the budget
         refine_its = int(round(refine * max_samples))
         max_samples = max(1, max_samples - refine_its)
-    stats = RoadmapStats(kernels.backend, kernels.hits is not None, compile_s)
-    if kernels.hits is None:
-        log.warning("%s: no compiled kernel for %s: batched in_collision calls", problem.name,
-                    kernels.backend)
-    t0 = time.perf_counter()
-    deadline = t0 + budget.time_s * (1.0 - refine)
-    rm = Roadmap(problem, kernels, cs, seed=seed, k_factor=settings.k_factor,
-                 k_max=settings.k_max, slack=settings.neighbour_slack,
-                 dense=settings.dense_edges, record=record)
+    stats = RoadmapStats(kernels.collision, kernels.compiled, kernels.fallback, compile_s)
+    if kernels.fallback:
+        log.warning("%s: %s", problem.name, kernels.fallback)
+    t_start = time.perf_counter()  # the clock: compilation is done, the seed search not
+    rm = Roadmap(problem, kernels, cs, seed=seed, k_factor=cfg.k_factor, k_max=cfg.k_max,
+                 slack=cfg.neighbour_slack, dense=cfg.dense_edges, record=record)
     rng = np.random.default_rng(seed)
-    if seed_path:
+    if cfg.seed_path:
         from sfx.seeds import best_seed
 
         initial = best_seed(problem, seed=seed)
         if initial is not None:
             _add_seed(problem, rm, initial)
-    goals = _goal_states(problem, rm, rng, settings.goal_samples)
-    sig_lo, sig_hi = _sigma_range(problem, cs, settings)
+    stats.seed_s = time.perf_counter() - t_start  # outside the budget, counted in the times
+    deadline = time.perf_counter() + budget.time_s * (1.0 - refine)
+    goals = _goal_states(problem, rm, rng, cfg.goal_samples)
+    sig_lo, sig_hi = _sigma_range(problem, cs, cfg)
     trace: list[tuple[float, int, float]] = []
     bounds: list[tuple[float, float]] = []
     best_path, best_cost, best_bott = None, math.inf, math.inf
@@ -255,12 +207,12 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
                 break
             if time.perf_counter() >= deadline:
                 break
-            n = max(settings.samples_per_batch, rm.n // 4)
+            n = max(cfg.samples_per_batch, rm.n // 4)
             if max_samples is not None:
                 n = min(n, max_samples - drawn)
-            X, E, m = rm.draw(n, local_path, local_w, settings.local_fraction, sig_lo, sig_hi)
+            X, E, m = rm.draw(n, local_path, local_w, cfg.local_fraction, sig_lo, sig_hi)
             rm.add(X, E, ~rm.collide(X, m), m)
-            if goals < 4 * settings.goal_samples:
+            if goals < 4 * cfg.goal_samples:
                 goals += _goal_states(problem, rm, rng, 1)
             stats.batches += 1
         first = False
@@ -268,15 +220,15 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
         while joined and bott < best_bott:
             idx, w = rm.path()
             path = rm.X[idx]
-            tc = time.perf_counter()
+            tcert = time.perf_counter()
             cert = problem.certify(path)
-            stats.certify_s += time.perf_counter() - tc
+            stats.certify_s += time.perf_counter() - tcert
             stats.certificates += 1
             if cert.valid:
                 best_path, best_bott = path.copy(), bott
                 local_path, local_w = path.copy(), w.copy()
                 rm.limit = bott
-                now = time.perf_counter() - t0
+                now = time.perf_counter() - t_start
                 trace.append((now, int(rm.cnt[core.N_DRAWN]), bott - problem.e_start))
                 if cert.cost < best_cost:
                     best_cost = cert.cost
@@ -289,13 +241,13 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
             if i < 0 or not rm.drop_edge(int(idx[i]), int(idx[i + 1])):
                 break
             joined, bott = rm.solve()
-    stats.roadmap_s = time.perf_counter() - t0
-    trace.append((stats.roadmap_s, int(rm.cnt[core.N_DRAWN]),
+    wall = time.perf_counter() - t_start
+    stats.roadmap_s = wall - stats.seed_s
+    trace.append((wall, int(rm.cnt[core.N_DRAWN]),
                   best_bott - problem.e_start if best_path is not None else math.inf))
-    wall = stats.roadmap_s
     path = best_path
     if refine > 0 and path is not None:
-        path, wall = _refined(problem, path, budget.time_s - wall, refine_its, seed, trace,
+        path, wall = _refined(problem, path, budget.time_s * refine, refine_its, seed, trace,
                               wall, bounds, stats)
     c = rm.cnt
     stats.samples, stats.nodes = int(c[core.N_DRAWN]), rm.n
@@ -305,15 +257,20 @@ def run_roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: i
     counters = Counters(validity_checks=stats.states_checked, motion_checks=stats.edges_checked,
                         motion_costs=stats.edges_checked)
     result = certified_result(
-        problem, path, estimator="roadmap", planner=None if stats.compiled else "batched",
-        seed=seed, counters=counters, wall_time_s=wall, trace=trace, iterations=stats.samples,
+        problem, path, estimator="roadmap", planner=None, seed=seed, counters=counters,
+        wall_time_s=wall, trace=trace, iterations=stats.samples,
         planner_cost=best_bott - problem.e_start if best_path is not None else math.inf,
         frame=frame, bound_trace=bounds)
-    return result, stats, rm
+    result.notes = {"compiled": stats.compiled, "fallback": stats.fallback,
+                    "collision": stats.collision, "compile_s": round(compile_s, 4),
+                    "seed_s": round(stats.seed_s, 4), "nodes": stats.nodes,
+                    "states_checked": stats.states_checked}
+    return RoadmapRun(result, stats, rm)
 
 
 def _refined(problem: EscapeProblem, path: np.ndarray, time_s: float, iterations: int | None,
-             seed: int, trace: list, wall: float, bounds: list, stats: RoadmapStats):
+             seed: int, trace: list, wall: float, bounds: list,
+             stats: RoadmapStats) -> tuple[np.ndarray, float]:
     """The better certified path of ``path`` and its bottleneck refinement
     (:func:`sfx.refine.refine_bottleneck`); the traces get its improvements."""
     from sfx.refine import refine_bottleneck
@@ -331,31 +288,3 @@ def _refined(problem: EscapeProblem, path: np.ndarray, time_s: float, iterations
             bounds.append((wall, new.cost))
         return ref.path, wall
     return path, wall
-
-
-@register("roadmap")
-def roadmap(problem: EscapeProblem, *, budget: Budget | None = None, seed: int = 0,
-            samples_per_batch: int = 100, k_factor: float = 1.0, k_max: int = 64,
-            neighbour_slack: float = 2.0, local_fraction: float = 0.5,
-            sigma_min: float | None = None, sigma_max: float | None = None,
-            goal_samples: int = 16, dense_edges: bool = False,
-            seed_path: bool = False, refine: float = 0.0, gamma: float = 0.0,
-            frame: int = 0) -> EscapeResult:
-    """The bottleneck-roadmap estimate of the escape energy (module docstring).
-
-    Parameters are those of :class:`RoadmapSettings`, plus ``seed_path`` (start from the
-    best certified seed path of :func:`sfx.seeds.best_seed`), ``refine`` (fraction of
-    the budget spent lowering the final path's bottleneck, :mod:`sfx.refine`) and
-    ``gamma``, which must be 0: the bottleneck path is optimal for the energy cost only.
-    """
-    if gamma != 0:
-        raise InvalidConfig("estimator.gamma", gamma,
-                            "0: the roadmap's bottleneck path minimises the energy cost only "
-                            "(use estimator=optimal for the hybrid cost)")
-    settings = RoadmapSettings(samples_per_batch=samples_per_batch, k_factor=k_factor,
-                               k_max=k_max, neighbour_slack=neighbour_slack,
-                               local_fraction=local_fraction, sigma_min=sigma_min,
-                               sigma_max=sigma_max, goal_samples=goal_samples,
-                               dense_edges=dense_edges)
-    return run_roadmap(problem, budget=budget, seed=seed, settings=settings,
-                       seed_path=seed_path, refine=refine, frame=frame)[0]

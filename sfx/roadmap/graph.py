@@ -3,7 +3,8 @@
 :class:`Roadmap` owns the arrays the compiled functions of :mod:`sfx.roadmap.core` work
 on and grows them between batches; one batch is ``draw`` (samples in the sublevel set),
 ``collide`` (the compiled kernel, or batched ``in_collision`` calls), ``add`` (nodes and
-their k-nearest candidate edges) and ``solve`` (a lazy Kruskal pass).
+their k-nearest candidate edges) and ``solve`` (a lazy Kruskal pass). Every compiled
+function that calls a kernel goes through :func:`sfx.roadmap.kernels.call`.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ import math
 import numpy as np
 
 from sfx.roadmap import core, neighbours
-from sfx.roadmap.adapters import CompiledProblem, no_hits
-from sfx.roadmap.cspace import CSpace, rng_state
+from sfx.roadmap.cspace import CompiledSpace, rng_state
+from sfx.roadmap.kernels import ProblemKernels, call
 
 
 class Roadmap:
@@ -23,8 +24,8 @@ class Roadmap:
     Parameters
     ----------
     problem : the escape problem (its start is node 0).
-    kernels : its compiled kernels (:func:`sfx.roadmap.adapters.compile_problem`).
-    cspace : its C-space description (:func:`sfx.roadmap.cspace.cspace_of`).
+    kernels : its kernels (:func:`sfx.roadmap.kernels.kernels_of`).
+    cspace : its C-space description (:func:`sfx.roadmap.cspace.compiled_space`).
     seed : seed of the roadmap's random numbers.
     k_factor : neighbours per node in units of PRM*'s k = e (1 + 1/d) log n.
     k_max : at most this many neighbours per node.
@@ -35,7 +36,7 @@ class Roadmap:
     record : keep up to this many collision-checked states (measurements).
     """
 
-    def __init__(self, problem, kernels: CompiledProblem, cspace: CSpace, *, seed: int = 0,
+    def __init__(self, problem, kernels: ProblemKernels, cspace: CompiledSpace, *, seed: int = 0,
                  k_factor: float = 1.0, k_max: int = 64, slack: float = 1.0,
                  dense: bool = True, record: int = 0) -> None:
         self.problem, self.kernels, self.cs = problem, kernels, cspace
@@ -62,10 +63,10 @@ class Roadmap:
         self.fw = np.empty(0)
         self.f_count = 0
         self._cand(0)
-        self.compiled = kernels.hits is not None
-        self._hits = kernels.hits if self.compiled else no_hits
-        self._hargs = kernels.hargs if self.compiled else ()
-        e0 = float(kernels.energy(problem.start, *kernels.eargs))
+        self.compiled = kernels.compiled_hits
+        self.lazy = kernels.compiled_hits and (kernels.compiled_energy or kernels.endpoint_exact)
+        """Edges checked lazily in the compiled Kruskal pass (else all before it, batched)."""
+        e0 = float(self.energies(problem.start[None])[0])
         self.add(problem.start[None], np.array([e0]), np.ones(1, bool), 1, goal=False)
 
     # ------------------------------------------------------------------ storage
@@ -111,25 +112,44 @@ class Roadmap:
         """``n`` samples, those in the sublevel set kept: (states, energies, count)."""
         cs, k = self.cs, self.kernels
         out, eout = np.empty((n, self.dim)), np.empty(n)
+        with_energy = k.compiled_energy
         up_hi = math.inf
         if cs.lin > 0 and cs.up >= 0 and math.isfinite(self.limit):
             up_hi = max(cs.lo[cs.up], min(cs.hi[cs.up], self.limit / cs.lin))
         if path is None:
             path, path_w = np.empty((1, self.dim)), np.zeros(0)
-        m = core.draw(out, eout, n, k.energy, k.eargs, self.limit, up_hi,
-                      np.ascontiguousarray(path), np.ascontiguousarray(path_w, dtype=float),
-                      len(path), float(local_frac), float(sig_lo), float(sig_hi), self.st,
-                      cs.ci, cs.cf, cs.lo, cs.hi, cs.bounded, cs.jw, self.cnt, self._x,
-                      self.X, self.n)
+        m = call(core.draw, out, eout, n, k.energy, with_energy, self.limit, up_hi,
+                 np.ascontiguousarray(path), np.ascontiguousarray(path_w, dtype=float),
+                 len(path), float(local_frac), float(sig_lo), float(sig_hi), self.st,
+                 cs.ci, cs.cf, cs.lo, cs.hi, cs.bounded, cs.jw, self.cnt, self._x,
+                 self.X, self.n)
+        if not with_energy and m:  # batched model.energy, then the sublevel set
+            e = self.energies(out[:m])
+            keep = np.flatnonzero(e < self.limit)
+            self.cnt[core.N_REJ_E] += m - len(keep)
+            m = len(keep)
+            out[:m], eout[:m] = out[keep], e[keep]
         return out, eout, m
+
+    def energies(self, X: np.ndarray) -> np.ndarray:
+        """Energies (J) of the states ``X`` (N, dim): the compiled energy, or one
+        ``model.energy`` call."""
+        X = np.array(X, dtype=float, order="C")  # a writable copy: the kernels' type
+        if not self.kernels.compiled_energy:
+            return np.asarray(self.problem.model.energy(X), float).reshape(len(X))
+        out = np.empty(len(X))
+        call(core.batch_energy, self.kernels.energy, X, len(X), out)
+        return out
 
     def collide(self, X: np.ndarray, m: int) -> np.ndarray:
         """Collision flags of ``X[:m]``: the compiled kernel, or one ``in_collision`` call."""
         if m == 0:
             return np.zeros(0, bool)
         if self.compiled:
+            if not (X.flags.writeable and X.flags.c_contiguous and X.dtype == np.float64):
+                X = np.array(X, dtype=float, order="C")  # the kernels' argument type
             out = np.empty(m, np.bool_)
-            core.batch_hits(self._hits, self._hargs, X, m, out, self.cnt, self.rec)
+            call(core.batch_hits, self.kernels.hits, X, m, out, self.cnt, self.rec)
             return out
         self.cnt[core.N_STATES] += m
         return np.asarray(self.problem.collision.in_collision(X[:m]), bool)
@@ -190,7 +210,7 @@ class Roadmap:
             empty = offsets[:-1] == offsets[1:]
             hit[empty] = 0
             if not k.endpoint_exact and len(states):
-                e = core_energy(k, states)
+                e = self.energies(states)
                 emax = np.maximum.reduceat(e, offsets[:-1])
                 emax[empty] = -np.inf
                 self.cw[todo] = np.maximum(self.cw[todo], emax)
@@ -218,7 +238,7 @@ class Roadmap:
         joined to a goal, bottleneck energy J absolute). The candidates are consumed."""
         k, cs = self.kernels, self.cs
         c = int(self.cnt[core.N_CAND])
-        if self.compiled:
+        if self.lazy:
             self.cstat[:c] = core.UNKNOWN
         else:
             self._precheck(c)
@@ -226,12 +246,12 @@ class Roadmap:
         h = self.f_count + 2 * c
         hk, hi = np.empty(max(h, 1)), np.empty(max(h, 1), np.int64)
         out_a, out_b, out_w = np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
-        joined, bott, m = core.kruskal(
-            self.X, self.E, self.goal, self.fa, self.fb, self.fw, self.f_count, self.ca,
-            self.cb, self.ck, self.cstat, self.cw, c, self.limit, out_a, out_b, out_w,
-            self.parent, self.size, hk, hi, self._hits, self._hargs, k.energy, k.eargs, k.seg,
-            k.sargs, k.exact, k.endpoint_exact, self.res, self.res_dense, self.dense, cs.ci,
-            cs.cf, cs.jw, self.cnt, self.rec, self._x, self._qlo, self._qhi)
+        joined, bott, m = call(
+            core.kruskal, self.X, self.E, self.goal, self.fa, self.fb, self.fw, self.f_count,
+            self.ca, self.cb, self.ck, self.cstat, self.cw, c, self.limit, out_a, out_b, out_w,
+            self.parent, self.size, hk, hi, k.hits, k.energy, k.segment, k.exact,
+            k.endpoint_exact, self.res, self.res_dense, self.dense, cs.ci, cs.cf, cs.jw,
+            self.cnt, self.rec, self._x, self._qlo, self._qhi)
         self.fa[:m], self.fb[:m], self.fw[:m] = out_a[:m], out_b[:m], out_w[:m]
         self.f_count = int(m)
         self.cnt[core.N_CAND] = 0
@@ -257,9 +277,3 @@ class Roadmap:
         self.f_count = r
         return True
 
-
-def core_energy(kernels: CompiledProblem, X: np.ndarray) -> np.ndarray:
-    """Energies (J) of the states ``X`` by the compiled energy."""
-    out = np.empty(len(X))
-    core.batch_energy(kernels.energy, kernels.eargs, np.ascontiguousarray(X), len(X), out)
-    return out

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-from sfx.roadmap.cspace import _distance
+from sfx.roadmap.cspace import bounded_distance
 
 LEAF = 8
 """Ranges of at most this many nodes are scanned, not split."""
@@ -65,7 +65,7 @@ def _pick_vantage(X, ids, a, b, ci, cf, jw) -> None:
         m1 = m2 = 0.0
         for r in range(16):
             j = a + (r * n + n // 32 + 1) // 16
-            d = _distance(X[ids[i]], X[ids[j]], math.inf, ci, cf, jw, True)
+            d = bounded_distance(X[ids[i]], X[ids[j]], math.inf, ci, cf, jw, True)
             m1 += d
             m2 += d * d
         var = m2 / 16.0 - (m1 / 16.0) ** 2
@@ -92,7 +92,7 @@ def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
         _pick_vantage(X, ids, a, b, ci, cf, jw)
         v = X[ids[a]]
         for r in range(a + 1, b):
-            dist[r - a - 1] = _distance(v, X[ids[r]], math.inf, ci, cf, jw, True)
+            dist[r - a - 1] = bounded_distance(v, X[ids[r]], math.inf, ci, cf, jw, True)
         order = np.argsort(dist[:b - a - 1], kind="mergesort")
         tmp = ids[a + 1:b].copy()
         for r in range(b - a - 1):
@@ -139,9 +139,9 @@ def insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist, E, limit) -> None:
 @njit(cache=True)
 def _consider(x, j, X, ci, cf, jw, k, kd, ki, found) -> int:
     if found < k:
-        d = _distance(x, X[j], math.inf, ci, cf, jw, True)
+        d = bounded_distance(x, X[j], math.inf, ci, cf, jw, True)
     else:
-        d = _distance(x, X[j], kd[k - 1], ci, cf, jw, True)
+        d = bounded_distance(x, X[j], kd[k - 1], ci, cf, jw, True)
         if d >= kd[k - 1]:
             return found
     pos = found if found < k else k - 1
@@ -181,7 +181,7 @@ def knn(x, X, ids, mu, sizes, buf, vs, ci, cf, jw, k, kd, ki, slack) -> int:
                 for r in range(a, b):
                     found = _consider(x, ids[r], X, ci, cf, jw, k, kd, ki, found)
                 continue
-            d = _distance(x, X[ids[a]], math.inf, ci, cf, jw, True)
+            d = bounded_distance(x, X[ids[a]], math.inf, ci, cf, jw, True)
             if found < k or d < kd[k - 1]:
                 pos = found if found < k else k - 1
                 while pos > 0 and kd[pos - 1] > d:

@@ -90,3 +90,35 @@ def test_pybullet_backend_has_no_kernel():
         assert scene.problem.collision.motion_free(scene.start, scene.start) is None
     finally:
         scene.close()
+
+
+def test_the_ellipses_exact_segment_test_is_compiled():
+    """The ellipses' kernel carries their exact edge test: ``segment`` is
+    ``not motion_free``, from Python and from compiled code; sampled backends have none."""
+    from sfx.scenarios.ellipses import make_problem
+
+    world = make_problem().collision
+    kernel = world.compiled()
+    assert kernel.segment is not None
+    rng = np.random.default_rng(4)
+    a, b = rng.random((500, 2)), rng.random((500, 2))
+    want = np.array([not world.motion_free(a[i], b[i]) for i in range(len(a))])
+    assert 50 < want.sum() < 450
+    np.testing.assert_array_equal([kernel.segment_hits(a[i], b[i]) for i in range(len(a))],
+                                  want)
+    np.testing.assert_array_equal(want, ~world.segments_free(a, b))
+    assert _count_segments(kernel.segment, a, b, kernel.arrays) == want.sum()
+    scene = load_scene(compose(["scenario=hook"]).scenario, "B")
+    try:
+        assert scene.problem.collision.compiled().segment is None
+    finally:
+        scene.close()
+
+
+@njit(cache=False)
+def _count_segments(segment, a, b, arrays):
+    n = 0
+    for i in range(a.shape[0]):
+        if segment(a[i], b[i], *arrays):
+            n += 1
+    return n

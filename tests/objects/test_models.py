@@ -73,6 +73,28 @@ def test_chain_displacement_bounds_every_point():
         assert moved <= c.displacement(a, b) + 1e-12
 
 
+@pytest.mark.parametrize("model", [
+    PointMass(2), PointMass(3), RigidBody(shapes=(Sphere(0.13),)),
+    Chain(lengths=(0.2, 0.1, 0.1), radius=0.01, masses=(1, 1, 1), stiffness=(1, 1),
+          limits=(1, 1)),
+    Band(5, 1.0, 0.1), Band(2, 1.0, 0.1, closed=False, fixed_start=(0, 0, 0),
+                            fixed_end=(1, 0, 0))], ids=lambda m: type(m).__name__)
+def test_the_metric_is_the_displacement(model):
+    """``model.metric`` (numbers compiled code reads) gives ``model.displacement``."""
+    from sfx.objects import ObjectModel
+
+    assert isinstance(model, ObjectModel)
+    rng = np.random.default_rng(3)
+    space = model.space
+    for _ in range(50):
+        a, b = rng.normal(size=(2, model.dim))
+        if space.se3:
+            a[3:7], b[3:7] = (Rotation.random(2, random_state=rng).as_quat())
+        d = model.metric.distance(space, a, b)
+        assert d == pytest.approx(model.displacement(a, b), rel=1e-12, abs=1e-15)
+        assert model.metric.distance(space, a, a) == pytest.approx(0.0, abs=1e-7)  # acos(1 - ulp)
+
+
 def test_chain_interpolation_slerps_the_base_and_lerps_the_joints():
     c = Chain(lengths=(0.2, 0.1, 0.1), radius=0.01, masses=(1, 1, 1), stiffness=(1, 1),
               limits=(1, 1))

@@ -19,7 +19,7 @@ from sfx.collision import make_collision
 from sfx.collision.capsules import CapsuleWorld
 from sfx.estimators import Budget, estimate
 from sfx.geometry import Capsule, Pose, Sphere, segment_distance
-from sfx.objects import CSpace, ObjectModel, PointChain
+from sfx.objects import CSpace, DisplacementMetric, ObjectModel, PointChain
 from sfx.objects.base import lift_paths
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
 from sfx.refine import refine_bottleneck
@@ -52,6 +52,8 @@ class SpringPoint:
 
     def displacement(self, a, b):
         return float(np.linalg.norm(b - a))
+
+    metric = DisplacementMetric(1, 3)  # the displacement as numbers: one point, |b - a|
 
     def anchors(self, x):
         return np.asarray(x)[..., None, :]
