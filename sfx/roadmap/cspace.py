@@ -97,15 +97,24 @@ def _acos01(x) -> float:
 
 
 @njit(cache=True, inline="always")
-def bounded_distance(a, b, bound, ci, cf, jw, fast) -> float:
-    """The metric; ``bound``: stop early (returning ``bound``) once the point groups alone
-    reach it; ``fast``: the angle by :func:`_acos01`."""
-    gs = ci[3]
+def metric_of(ci, cf):
+    """The metric's scalars ``(groups, group_size, quat, R, w_lo, w_hi)`` of a layout: read
+    them once, outside a loop over states (array reads inside the loop cost 10x the
+    arithmetic of a rigid body's distance)."""
+    return ci[2], ci[3], ci[1], cf[0], ci[5], ci[6]
+
+
+@njit(cache=True, inline="always")
+def metric_distance(a, b, bound, ng, gs, qi, R, wlo, whi, jw, fast) -> float:
+    """The metric from its scalars (:func:`metric_of`) and the weights ``jw``; ``bound``:
+    return ``bound`` as soon as the distance is known to reach it (the point groups, then
+    the rotation angle's lower bound acos(d) >= sqrt(2 (1 - d))); ``fast``: the angle by
+    :func:`_acos01`."""
     b2 = bound * bound
     m2 = 0.0
-    for k in range(0, ci[2] * gs, gs):  # the largest move of one point group
+    for k in range(ng):  # the largest move of one point group
         s = 0.0
-        for r in range(k, k + gs):
+        for r in range(k * gs, k * gs + gs):
             d = b[r] - a[r]
             s += d * d
         if s > m2:
@@ -113,14 +122,24 @@ def bounded_distance(a, b, bound, ci, cf, jw, fast) -> float:
                 return bound
             m2 = s
     m = math.sqrt(m2)
-    qi = ci[1]
     if qi >= 0:
         d = min(abs(a[qi] * b[qi] + a[qi + 1] * b[qi + 1] + a[qi + 2] * b[qi + 2]
                     + a[qi + 3] * b[qi + 3]), 1.0)
-        m += cf[0] * 2.0 * (_acos01(d) if fast else math.acos(d))
-    for j in range(ci[5], ci[6]):
+        r2 = 2.0 * R
+        if m + r2 * math.sqrt(2.0 * (1.0 - d)) >= bound:
+            return bound
+        m += r2 * (_acos01(d) if fast else math.acos(d))
+    for j in range(wlo, whi):
         m += jw[j] * abs(b[j] - a[j])
     return m
+
+
+@njit(cache=True, inline="always")
+def bounded_distance(a, b, bound, ci, cf, jw, fast) -> float:
+    """:func:`metric_distance` of a layout's arrays (one call; loops over states read
+    :func:`metric_of` once instead)."""
+    ng, gs, qi, R, wlo, whi = metric_of(ci, cf)
+    return metric_distance(a, b, bound, ng, gs, qi, R, wlo, whi, jw, fast)
 
 
 @njit(cache=True)

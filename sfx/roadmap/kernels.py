@@ -61,25 +61,35 @@ def first_class(fn: Any, args: tuple[Any, ...], n_states: int = 1) -> Fn:
 _ENTRIES: dict[tuple[Any, ...], Any] = {}
 
 
+def _key(a: Any) -> Any:
+    """What numba's type of ``a`` depends on, cheaply (``typeof`` costs ~10 us a call)."""
+    if isinstance(a, np.ndarray):
+        return (a.dtype.num, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous,
+                a.flags.writeable)
+    if isinstance(a, Fn):
+        return a.type
+    return type(a)
+
+
 def call(disp: Any, *args: Any) -> Any:
     """``disp(*args)`` with every :class:`Fn` argument passed as its function (typed as
     :attr:`Fn.type`) and its arrays (a tuple) after it; compiled for these argument
     types once per process, and cached on disk by numba across processes."""
-    vals: list[Any] = []
-    tys: list[Any] = []
-    for a in args:
-        if isinstance(a, Fn):
-            vals += [a.fn, a.args]
-            tys += [a.type, typeof(a.args)]
-        else:
-            vals.append(a)
-            tys.append(typeof(a))
-    key = (disp, *tys)
+    key = (disp, *map(_key, args))
     entry = _ENTRIES.get(key)
     if entry is None:
+        tys: list[Any] = []
+        for a in args:
+            tys += [a.type, typeof(a.args)] if isinstance(a, Fn) else [typeof(a)]
         sig = tuple(tys)
         disp.compile(sig)
         entry = _ENTRIES[key] = disp.overloads[sig].entry_point
+    vals: list[Any] = []
+    for a in args:
+        if isinstance(a, Fn):
+            vals += [a.fn, a.args]
+        else:
+            vals.append(a)
     return entry(*vals)
 
 

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-from sfx.roadmap.cspace import bounded_distance
+from sfx.roadmap.cspace import metric_distance, metric_of
 
 LEAF = 8
 """Ranges of at most this many nodes are scanned, not split."""
@@ -59,13 +59,15 @@ def _pick_vantage(X, ids, a, b, ci, cf, jw) -> None:
     n = b - a
     if n < 64:
         return
+    ng, gs, qi, R, wlo, whi = metric_of(ci, cf)
     best, best_var = a, -1.0
     for c in range(4):
         i = a + (c * n) // 4
         m1 = m2 = 0.0
         for r in range(16):
             j = a + (r * n + n // 32 + 1) // 16
-            d = bounded_distance(X[ids[i]], X[ids[j]], math.inf, ci, cf, jw, True)
+            d = metric_distance(X[ids[i]], X[ids[j]], math.inf, ng, gs, qi, R, wlo, whi, jw,
+                                True)
             m1 += d
             m2 += d * d
         var = m2 / 16.0 - (m1 / 16.0) ** 2
@@ -79,6 +81,7 @@ def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
     """Make ``ids[lo:hi]`` a vantage-point tree (implicit: range [a, b) has its vantage
     point at a, the inside at [a + 1, m) and the outside at [m, b),
     m = a + 1 + (b - a - 1) // 2, and ``mu[a]`` the split radius; -1 marks a leaf)."""
+    ng, gs, qi, R, wlo, whi = metric_of(ci, cf)
     stack = np.empty((2 * 64, 2), np.int64)
     top = 0
     stack[0, 0], stack[0, 1] = lo, hi
@@ -92,7 +95,8 @@ def _build(X, ids, mu, lo, hi, ci, cf, jw, dist) -> None:
         _pick_vantage(X, ids, a, b, ci, cf, jw)
         v = X[ids[a]]
         for r in range(a + 1, b):
-            dist[r - a - 1] = bounded_distance(v, X[ids[r]], math.inf, ci, cf, jw, True)
+            dist[r - a - 1] = metric_distance(v, X[ids[r]], math.inf, ng, gs, qi, R, wlo, whi,
+                                              jw, True)
         order = np.argsort(dist[:b - a - 1], kind="mergesort")
         tmp = ids[a + 1:b].copy()
         for r in range(b - a - 1):
@@ -136,12 +140,12 @@ def insert(X, i, ids, mu, sizes, buf, vs, ci, cf, jw, dist, E, limit) -> None:
         _build(X, ids, mu, off, t, ci, cf, jw, dist)
 
 
-@njit(cache=True)
-def _consider(x, j, X, ci, cf, jw, k, kd, ki, found) -> int:
+@njit(cache=True, inline="always")
+def _consider(x, j, X, ng, gs, qi, R, wlo, whi, jw, k, kd, ki, found) -> int:
     if found < k:
-        d = bounded_distance(x, X[j], math.inf, ci, cf, jw, True)
+        d = metric_distance(x, X[j], math.inf, ng, gs, qi, R, wlo, whi, jw, True)
     else:
-        d = bounded_distance(x, X[j], kd[k - 1], ci, cf, jw, True)
+        d = metric_distance(x, X[j], kd[k - 1], ng, gs, qi, R, wlo, whi, jw, True)
         if d >= kd[k - 1]:
             return found
     pos = found if found < k else k - 1
@@ -160,13 +164,14 @@ def knn(x, X, ids, mu, sizes, buf, vs, ci, cf, jw, k, kd, ki, slack) -> int:
     returns how many. ``slack`` >= 1 prunes subtrees that cannot hold a node nearer
     than ``kd[k - 1] / slack``: 1 is exact; above it the result is a (slack)-approximate
     k-nearest set (each returned distance at most slack times the true one)."""
+    ng, gs, qi, R, wlo, whi = metric_of(ci, cf)
     found = 0
     for r in range(vs[0]):
-        found = _consider(x, buf[r], X, ci, cf, jw, k, kd, ki, found)
+        found = _consider(x, buf[r], X, ng, gs, qi, R, wlo, whi, jw, k, kd, ki, found)
     bucket = vs[1]
     stack = np.empty((256, 2), np.int64)
     slb = np.empty(256)
-    for lvl in range(LEVELS):
+    for lvl in range(LEVELS - 1, -1, -1):  # the largest level first: a tight bound early
         if sizes[lvl] == 0:
             continue
         off = bucket * ((1 << lvl) - 1)
@@ -179,9 +184,18 @@ def knn(x, X, ids, mu, sizes, buf, vs, ci, cf, jw, k, kd, ki, slack) -> int:
                 continue
             if mu[a] < 0.0:
                 for r in range(a, b):
-                    found = _consider(x, ids[r], X, ci, cf, jw, k, kd, ki, found)
+                    found = _consider(x, ids[r], X, ng, gs, qi, R, wlo, whi, jw, k, kd, ki,
+                                      found)
                 continue
-            d = bounded_distance(x, X[ids[a]], math.inf, ci, cf, jw, True)
+            m = a + 1 + (b - a - 1) // 2
+            bnd = math.inf
+            if found == k:  # beyond it, the vantage point and its inside are of no use
+                bnd = max(mu[a] + kd[k - 1] / slack, kd[k - 1])
+            d = metric_distance(x, X[ids[a]], bnd, ng, gs, qi, R, wlo, whi, jw, True)
+            if d >= bnd:  # only the outside can hold a neighbour (no nearer than lb)
+                stack[top, 0], stack[top, 1], slb[top] = m, b, lb
+                top += 1
+                continue
             if found < k or d < kd[k - 1]:
                 pos = found if found < k else k - 1
                 while pos > 0 and kd[pos - 1] > d:
@@ -192,7 +206,6 @@ def knn(x, X, ids, mu, sizes, buf, vs, ci, cf, jw, k, kd, ki, slack) -> int:
                 ki[pos] = ids[a]
                 if found < k:
                     found += 1
-            m = a + 1 + (b - a - 1) // 2
             if d < mu[a]:  # inside first; the outside is at least mu - d away
                 stack[top, 0], stack[top, 1], slb[top] = m, b, max(lb, mu[a] - d)
                 stack[top + 1, 0], stack[top + 1, 1], slb[top + 1] = a + 1, m, lb
