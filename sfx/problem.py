@@ -230,8 +230,15 @@ class EscapeProblem:
                 return False, math.inf
         return True, emax
 
-    def certify(self, path: np.ndarray) -> Certificate:
-        """Re-check a path densely and recompute C(sigma) = max E - E(x_init) (Eq. 4)."""
+    def certify(self, path: np.ndarray,
+                edge_cache: dict[tuple[bytes, bytes], tuple[bool, float]] | None = None
+                ) -> Certificate:
+        """Re-check a path densely and recompute C(sigma) = max E - E(x_init) (Eq. 4).
+
+        ``edge_cache``: dense edge checks of earlier certificates, keyed by the edge's end
+        points (bytes), filled here; a caller that certifies many paths sharing edges (the
+        roadmap's successive best paths) checks each distinct edge once. The answer is the
+        same: an edge's check depends on its end points only."""
         path = np.asarray(path, dtype=float)
         n0 = self.collision.n_queries
         if path.ndim != 2 or len(path) < 1 or not np.allclose(path[0], self.start):
@@ -243,7 +250,13 @@ class EscapeProblem:
             return Certificate(False, math.inf, math.inf, 0, f"waypoint {bad} is invalid")
         emax = float(np.max(self.model.energy(path)))
         for i in range(len(path) - 1):
-            ok, e = self.edge(path[i], path[i + 1], dense=True)
+            key = (path[i].tobytes(), path[i + 1].tobytes())
+            hit = None if edge_cache is None else edge_cache.get(key)
+            if hit is None:
+                hit = self.edge(path[i], path[i + 1], dense=True)
+                if edge_cache is not None:
+                    edge_cache[key] = hit
+            ok, e = hit
             if not ok:
                 return Certificate(
                     False, math.inf, math.inf, self.collision.n_queries - n0,

@@ -67,3 +67,33 @@ def test_the_certificate_recomputes_the_cost_and_names_failures():
     assert "end in the goal" in p.certify(over[:-1]).failure
     bad = np.array([[0, 0], [0.5, 0.0], [1.0, 0.0]])
     assert "invalid" in p.certify(bad).failure or "collision" in p.certify(bad).failure
+
+
+def test_an_edge_cache_gives_the_same_certificate_with_fewer_checks():
+    """Certificates of paths that share edges (a roadmap's successive best paths) may
+    share a cache of dense edge checks: same answers, each shared edge checked once."""
+    from sfx.scenarios.toys import ball_in_cup
+
+    toy = ball_in_cup()
+    try:
+        p = toy.problem
+        z0 = p.start[2]  # lift the ball over the wall, carry it out and down under the cup
+        path = np.array([[0, 0, z0], [0, 0, 0.2], [0.3, 0, 0.2], [0.3, 0, -0.43],
+                         [0, 0, -0.43]], float)
+        path = np.concatenate([path, np.tile(p.start[3:], (len(path), 1))], axis=1)
+        cache: dict = {}
+        plain = p.certify(path)
+        first = p.certify(path, cache)
+        again = p.certify(path, cache)
+        assert plain.valid and first.valid and again.valid
+        assert plain.cost == first.cost == again.cost
+        assert first.n_checks == plain.n_checks > 0
+        assert again.n_checks < first.n_checks  # only the waypoints are checked again
+        assert len(cache) == len(path) - 1
+        # a failing edge is cached as failing: the answer does not change either
+        through = np.array([p.start, path[-1]])  # straight through the cup's floor
+        assert not p.certify(through).valid
+        assert not p.certify(through, cache).valid
+        assert not p.certify(through, cache).valid
+    finally:
+        toy.close()

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from sfx.bench import roadmap as RM
 from sfx.bench import suite as S
 from sfx.bench.machine import describe
 from sfx.store import write_atomic
@@ -87,6 +88,18 @@ def _targets(tabs: dict, s: S.Suite, reproduce: dict) -> pd.DataFrame:
                      bool(worst <= T["band_rel_error"])))
     if "dof" in tabs:
         rows.append(("cost growth with DoF (band): time to <= +20 %", "plotted", "dof.png", None))
+    if "roadmap_throughput" in tabs:
+        for _, r in tabs["roadmap_throughput"].iterrows():
+            rows.append((f"roadmap: states checked/s against the bare kernel, {r['scenario']}",
+                         ">= 50 %", f"{100 * r['ratio']:.0f} % ({r['states per cpu s']:,.0f}/s "
+                         f"of {r['bare kernel states per cpu s']:,.0f}/s)",
+                         bool(r["ratio"] >= T["roadmap_kernel_ratio"])))
+    if "roadmap_time" in tabs:
+        t = tabs["roadmap_time"]
+        for inst, d in t.groupby("instance", sort=False):
+            cells = ", ".join(f"{r['name']}: {r['t_median_s']:.3g} s" for _, r in d.iterrows())
+            rows.append((f"roadmap: time to within {100 * d['tolerance'].iloc[0]:g} % of the "
+                         f"reference, {inst} (median)", "-", cells, None))
     if reproduce:
         rows.append(("`sfx.reproduce --profile quick` from an empty store", "<= 30 min",
                      f"{reproduce['wall_min']:.1f} min (commit {reproduce['commit']}, "
@@ -180,6 +193,27 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                  "budget, and plain BIT*'s certified bound read off its anytime trace."),
         "band": ("Band", f"{s.band_time:g} s per run; sfx default seeds 0..{s.band_seeds - 1}, "
                  "plain BIT* seed 0."),
+        "roadmap_throughput": (
+            "Roadmap: states checked per second against the bare kernel",
+            f"One `estimator=roadmap` run of {s.roadmap_samples} samples per scenario (seed "
+            "0; a seed path on the band, mask and fish), recording the states it checks; "
+            "states per CPU second through the roadmap (sampling, neighbours, Kruskal, "
+            "certificates: all its work) against `collision.compiled()` looping over the "
+            "same states in compiled code (ratio). Compile s: compiling or loading numba's "
+            "cached code before the run's clock starts (not charged to its budget)."),
+        "roadmap_time": (
+            "Roadmap against sfx's default and plain BIT*: time to the target",
+            f"Seeds 0..{s.roadmap_seeds - 1}, the same time budget per configuration "
+            f"(2D {s.roadmap_time_2d:g} s, hook {s.roadmap_hook_time:g} s, others "
+            f"{s.roadmap_time:g} s); target: within `tolerance` of `reference_J` (2D, hook: "
+            "exact values, 1 %; band, mask, fish: the best-known value of "
+            "`reference_source`, 5 %); t = when the certified bound first reached it (inf: "
+            "never). per_s: iterations (BIT*) or samples (roadmap) per second; the ratios are "
+            "against the roadmap's row of the same instance, measured in this run. "
+            "below_reference: runs that found a lower certified value than the reference."),
+        "roadmap_dof": (
+            "Roadmap: cost growth with degrees of freedom (band)",
+            "Median time (s) to within 5 % of the best-known value, per n_b (3 n_b DoF)."),
         "dof": ("Cost growth with degrees of freedom", "Time to a certified bound within "
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
@@ -225,6 +259,9 @@ def main(argv: list[str] | None = None) -> None:
     if "throughput" in only:
         _say("bench: throughput")
         tabs["throughput"] = S.throughput(s)
+    if "roadmap" in only:
+        _say("bench: roadmap throughput")
+        tabs["roadmap_throughput"] = RM.throughput(s)
     if "ablation" in only:
         _say("bench: ablation")
         tabs["ablation"] = S.ablation_planner(s)
@@ -236,6 +273,8 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_hook(s)
     if only & {"band", "dof"}:
         cases += S.cases_band(s)
+    if "roadmap" in only:
+        cases += RM.cases(s)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -250,6 +289,9 @@ def main(argv: list[str] | None = None) -> None:
     if "dof" in only:
         tabs["dof"] = S.table_dof(rows, s)
         S.plot_dof(tabs["dof"], s, out / "dof.png")
+    if "roadmap" in only:
+        tabs["roadmap_time"] = RM.table_time(rows)
+        tabs["roadmap_dof"] = RM.table_dof(tabs["roadmap_time"])
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

@@ -3,8 +3,10 @@
 Sections (``--only``): ``throughput`` (validity checks per second through OMPL),
 ``ablation`` (what each speed lever gives, as ratios against a baseline measured in the
 same run), ``2d`` (time to 2 % and C-bar on the ellipse benchmark), ``hook`` (frame B at
-10/30/60 s), ``band`` (n_b = 3..9 at 60 s) and ``dof`` (time to a fixed error against
-degrees of freedom). Every run is fresh: nothing is read from a result store.
+10/30/60 s), ``band`` (n_b = 3..9 at 60 s), ``dof`` (time to a fixed error against
+degrees of freedom) and ``roadmap`` (the compiled bottleneck roadmap against sfx's
+default and plain BIT*: :mod:`sfx.bench.roadmap`). Every run is fresh: nothing is read
+from a result store.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from sfx.bench.cases import PLAIN, Partial, bound_at, case, run_cases, time_to
 from sfx.config import compose
 from sfx.scenarios import load_scene
 
-SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof")
+SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "roadmap")
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,15 @@ class Suite:
     ablation_iterations: int = 4000
     parallel_runs: int = 4
     dof_error: float = 0.20
+    roadmap_samples: int = 20000
+    roadmap_record: int = 400_000
+    roadmap_seeds: int = 5
+    roadmap_time_2d: float = 10.0
+    roadmap_hook_time: float = 10.0
+    roadmap_time: float = 20.0
+    roadmap_random_instances: int = 3
+    roadmap_band_sizes: tuple[int, ...] = (3, 4, 5, 6, 7, 8, 9)
+    roadmap_qual_frames: tuple[tuple[str, str | int], ...] = (("mask", 43), ("fish", "D"))
 
 
 SUITES = {
@@ -51,7 +62,10 @@ SUITES = {
     "smoke": Suite(name="smoke", seeds_2d=2, time_2d=1.0, random_instances=1, hook_seeds=1,
                    hook_budgets=(2.0,), band_seeds=1, band_time=3.0, band_sizes=(3, 4),
                    dof_budgets=(1.0,), throughput_states=300, throughput_min_s=0.1,
-                   ablation_iterations=300, parallel_runs=2),
+                   ablation_iterations=300, parallel_runs=2, roadmap_samples=2000,
+                   roadmap_record=20_000, roadmap_seeds=1, roadmap_time_2d=1.0,
+                   roadmap_hook_time=2.0, roadmap_time=2.0, roadmap_random_instances=1,
+                   roadmap_band_sizes=(3,)),
 }
 
 TARGETS = {
@@ -62,6 +76,7 @@ TARGETS = {
     "hook_isvalid_per_s": 100_000,
     "band_rel_error": 0.20,
     "reproduce_quick_min": 30.0,
+    "roadmap_kernel_ratio": 0.5,
 }
 
 

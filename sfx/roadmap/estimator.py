@@ -19,7 +19,8 @@ cost-to-come search. The roadmap grows by batches, as BIT* does:
    components;
 4. certify a path that lowers the bottleneck (:meth:`EscapeProblem.certify`, Eq. 4,
    dense) before it counts; a path that fails loses the failing edge and the pass runs
-   again.
+   again. Successive paths share most edges: the certificates share one cache of dense
+   edge checks, so each distinct edge is re-checked once.
 
 Every step runs in compiled code with the problem's kernels (:mod:`sfx.roadmap.kernels`);
 a collision test without a compiled kernel (or a model without a compiled energy) is
@@ -65,7 +66,9 @@ class RoadmapStats:
     ``fallback``: what ran batched and why (empty if nothing); ``compile_s``: seconds
     compiling or loading the compiled code before the run (not charged to its budget);
     ``seed_s``, ``roadmap_s``, ``certify_s`` (within ``roadmap_s``), ``refine_s``: the
-    run's phases (s).
+    run's phases (s); ``cpu_s``, ``certify_cpu_s``: the process's CPU seconds over the
+    seed search and the roadmap, and over its certificates (a shared machine's wall
+    seconds include other work).
     """
 
     collision: str
@@ -82,7 +85,9 @@ class RoadmapStats:
     certificates: int = 0
     certificate_failures: int = 0
     certify_s: float = 0.0
+    certify_cpu_s: float = 0.0
     roadmap_s: float = 0.0
+    cpu_s: float = 0.0
     refine_s: float = 0.0
     rejected: dict = field(default_factory=dict)
 
@@ -150,12 +155,19 @@ def _add_seed(problem: EscapeProblem, rm: Roadmap, path: np.ndarray) -> None:
         rm.add_edge(a, b)
 
 
-def _failing_edge(problem: EscapeProblem, path: np.ndarray) -> int:
+def _failing_edge(problem: EscapeProblem, path: np.ndarray,
+                  edge_cache: dict[tuple[bytes, bytes], tuple[bool, float]]) -> int:
     """Index of the first edge of ``path`` that fails the dense re-check (or whose end
-    is invalid); -1 if none does."""
+    is invalid); -1 if none does (``edge_cache``: :meth:`EscapeProblem.certify`'s)."""
     ok = problem.valid(path)
     for i in range(len(path) - 1):
-        if not (ok[i] and ok[i + 1]) or not problem.edge(path[i], path[i + 1], dense=True)[0]:
+        if not (ok[i] and ok[i + 1]):
+            return i
+        key = (path[i].tobytes(), path[i + 1].tobytes())
+        hit = edge_cache.get(key)
+        if hit is None:
+            hit = edge_cache[key] = problem.edge(path[i], path[i + 1], dense=True)
+        if not hit[0]:
             return i
     return -1
 
@@ -182,6 +194,7 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
     if kernels.fallback:
         log.warning("%s: %s", problem.name, kernels.fallback)
     t_start = time.perf_counter()  # the clock: compilation is done, the seed search not
+    c_start = time.process_time()
     rm = Roadmap(problem, kernels, cs, seed=seed, k_factor=cfg.k_factor, k_max=cfg.k_max,
                  slack=cfg.neighbour_slack, dense=cfg.dense_edges, record=record)
     rng = np.random.default_rng(seed)
@@ -197,8 +210,39 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
     sig_lo, sig_hi = _sigma_range(problem, cs, cfg)
     trace: list[tuple[float, int, float]] = []
     bounds: list[tuple[float, float]] = []
-    best_path, best_cost, best_bott = None, math.inf, math.inf
-    local_path, local_w = None, None
+    best: dict = {"path": None, "cost": math.inf, "bott": math.inf, "local": (None, None)}
+    edge_cache: dict[tuple[bytes, bytes], tuple[bool, float]] = {}
+    """Dense edge checks of the certificates so far: successive best paths share most
+    edges (the forest changes near the improvement)."""
+
+    def certify(joined: bool, bott: float) -> None:
+        """Certify the forest's path while it lowers the best certified bottleneck; a path
+        that fails loses its failing edge and the pass runs again."""
+        while joined and bott < best["bott"]:
+            idx, w = rm.path()
+            path = rm.X[idx]
+            tcert, ccert = time.perf_counter(), time.process_time()
+            cert = problem.certify(path, edge_cache)
+            stats.certify_s += time.perf_counter() - tcert
+            stats.certify_cpu_s += time.process_time() - ccert
+            stats.certificates += 1
+            if cert.valid:
+                best.update(path=path.copy(), bott=bott, local=(path.copy(), w.copy()))
+                rm.limit = bott
+                now = time.perf_counter() - t_start
+                trace.append((now, int(rm.cnt[core.N_DRAWN]), bott - problem.e_start))
+                if cert.cost < best["cost"]:
+                    best["cost"] = cert.cost
+                    bounds.append((now, cert.cost))
+                return
+            stats.certificate_failures += 1
+            i = _failing_edge(problem, path, edge_cache)
+            log.info("%s: roadmap path failed the certificate at edge %d (%s): dropped",
+                     problem.name, i, cert.failure)
+            if i < 0 or not rm.drop_edge(int(idx[i]), int(idx[i + 1])):
+                return
+            joined, bott = rm.solve()
+
     first = True
     while True:
         drawn = int(rm.cnt[core.N_DRAWN])
@@ -210,6 +254,7 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
             n = max(cfg.samples_per_batch, rm.n // 4)
             if max_samples is not None:
                 n = min(n, max_samples - drawn)
+            local_path, local_w = best["local"]
             X, E, m = rm.draw(n, local_path, local_w, cfg.local_fraction, sig_lo, sig_hi)
             rm.add(X, E, ~rm.collide(X, m), m)
             if goals < 4 * cfg.goal_samples:
@@ -217,31 +262,10 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
             stats.batches += 1
         first = False
         joined, bott = rm.solve()
-        while joined and bott < best_bott:
-            idx, w = rm.path()
-            path = rm.X[idx]
-            tcert = time.perf_counter()
-            cert = problem.certify(path)
-            stats.certify_s += time.perf_counter() - tcert
-            stats.certificates += 1
-            if cert.valid:
-                best_path, best_bott = path.copy(), bott
-                local_path, local_w = path.copy(), w.copy()
-                rm.limit = bott
-                now = time.perf_counter() - t_start
-                trace.append((now, int(rm.cnt[core.N_DRAWN]), bott - problem.e_start))
-                if cert.cost < best_cost:
-                    best_cost = cert.cost
-                    bounds.append((now, cert.cost))
-                break
-            stats.certificate_failures += 1
-            i = _failing_edge(problem, path)
-            log.info("%s: roadmap path failed the certificate at edge %d (%s): dropped",
-                     problem.name, i, cert.failure)
-            if i < 0 or not rm.drop_edge(int(idx[i]), int(idx[i + 1])):
-                break
-            joined, bott = rm.solve()
+        certify(joined, bott)
+    best_path, best_bott = best["path"], best["bott"]
     wall = time.perf_counter() - t_start
+    stats.cpu_s = time.process_time() - c_start
     stats.roadmap_s = wall - stats.seed_s
     trace.append((wall, int(rm.cnt[core.N_DRAWN]),
                   best_bott - problem.e_start if best_path is not None else math.inf))

@@ -29,8 +29,10 @@ from numba import njit
 
 from sfx.roadmap.cspace import metric_distance, metric_of
 
-LEAF = 8
-"""Ranges of at most this many nodes are scanned, not split."""
+LEAF = 2
+"""Ranges of at most this many nodes are scanned, not split (measured on the hook's
+roadmap: 2 takes 30 us a query, 8 takes 49 us, 32 takes 79 us: a vantage point's distance
+stops early at its bound, a scanned node's only at the k-th distance)."""
 LEVELS = 40
 
 
