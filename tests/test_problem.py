@@ -85,7 +85,9 @@ def test_an_edge_cache_gives_the_same_certificate_with_fewer_checks():
         plain = p.certify(path)
         first = p.certify(path, cache)
         again = p.certify(path, cache)
-        assert plain.valid and first.valid and again.valid
+        assert plain.valid
+        assert first.valid
+        assert again.valid
         assert plain.cost == first.cost == again.cost
         assert first.n_checks == plain.n_checks > 0
         assert again.n_checks < first.n_checks  # only the waypoints are checked again

@@ -258,13 +258,10 @@ def _cli(*args):
                           capture_output=True, text=True, timeout=300)
 
 
-def test_the_command_line_runs_it_bit_identically(tmp_path):
-    """``estimator=roadmap`` from the command line, twice with ``force=true``: the stored
-    results agree bit for bit (energy, path, counts); the config's schema is the
-    estimator's dataclass."""
-    cfg = compose(["estimator=roadmap"])
-    assert isinstance(cfg.estimator, RoadmapEstimator)
-    args = ["scenario=hook", "frame=B", "estimator=roadmap", "budget.iterations=8000",
+def _twice_from_the_command_line(tmp_path, samples: int) -> tuple[dict, dict]:
+    """Hook frame B by ``estimator=roadmap`` from the command line, twice with
+    ``force=true``: both stored results agree bit for bit (energy, path, counts)."""
+    args = ["scenario=hook", "frame=B", "estimator=roadmap", f"budget.iterations={samples}",
             f"store={tmp_path}/s", "force=true"]
     runs = []
     for i in range(2):
@@ -282,3 +279,19 @@ def test_the_command_line_runs_it_bit_identically(tmp_path):
     assert [row[1:] for row in a["trace"]] == [row[1:] for row in b["trace"]]
     assert pa == pb
     assert a["notes"]["fallback"] == ""
+    assert a["iterations"] == samples
+    return a, b
+
+
+def test_the_command_line_runs_it_bit_identically(tmp_path):
+    cfg = compose(["estimator=roadmap"])
+    assert isinstance(cfg.estimator, RoadmapEstimator)
+    _twice_from_the_command_line(tmp_path, 8000)
+
+
+@pytest.mark.slow
+def test_the_issue_command_is_bit_identical_and_close(tmp_path):
+    """The issue's command: ``scenario=hook frame=B estimator=roadmap
+    budget.iterations=20000``, rerun with ``force=true``; within 1 % of the exact value."""
+    a, _ = _twice_from_the_command_line(tmp_path, 20000)
+    assert a["reference"] * (1 - 1e-6) <= a["escape_energy"] <= 1.01 * a["reference"]
