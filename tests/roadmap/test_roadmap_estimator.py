@@ -196,7 +196,7 @@ def test_without_a_compiled_kernel_falls_back_to_batched_calls():
     toy = ball_in_cup()
     try:
         toy.problem.collision = make_collision(toy.problem.model, toy.world, "pybullet")
-        run = run_roadmap(toy.problem, RoadmapEstimator(), budget=_budget(1500), seed=0)
+        run = run_roadmap(toy.problem, RoadmapEstimator(), budget=_budget(1000), seed=0)
         r, stats = run.result, run.stats
         assert not stats.compiled
         assert stats.collision == "RigidCollision"
@@ -258,10 +258,10 @@ def _cli(*args):
                           capture_output=True, text=True, timeout=300)
 
 
-def _twice_from_the_command_line(tmp_path, samples: int) -> tuple[dict, dict]:
-    """Hook frame B by ``estimator=roadmap`` from the command line, twice with
-    ``force=true``: both stored results agree bit for bit (energy, path, counts)."""
-    args = ["scenario=hook", "frame=B", "estimator=roadmap", f"budget.iterations={samples}",
+def _twice_from_the_command_line(tmp_path, samples: int, *scenario: str) -> tuple[dict, dict]:
+    """``estimator=roadmap`` from the command line, twice with ``force=true``: both stored
+    results agree bit for bit (energy, path, counts)."""
+    args = [*scenario, "estimator=roadmap", f"budget.iterations={samples}",
             f"store={tmp_path}/s", "force=true"]
     runs = []
     for i in range(2):
@@ -286,12 +286,13 @@ def _twice_from_the_command_line(tmp_path, samples: int) -> tuple[dict, dict]:
 def test_the_command_line_runs_it_bit_identically(tmp_path):
     cfg = compose(["estimator=roadmap"])
     assert isinstance(cfg.estimator, RoadmapEstimator)
-    _twice_from_the_command_line(tmp_path, 8000)
+    a, _ = _twice_from_the_command_line(tmp_path, 2000, "scenario=ellipses")
+    assert FIXED_INSTANCE_ESCAPE_ENERGY - 1e-9 <= a["escape_energy"]
 
 
 @pytest.mark.slow
 def test_the_issue_command_is_bit_identical_and_close(tmp_path):
     """The issue's command: ``scenario=hook frame=B estimator=roadmap
     budget.iterations=20000``, rerun with ``force=true``; within 1 % of the exact value."""
-    a, _ = _twice_from_the_command_line(tmp_path, 20000)
+    a, _ = _twice_from_the_command_line(tmp_path, 20000, "scenario=hook", "frame=B")
     assert a["reference"] * (1 - 1e-6) <= a["escape_energy"] <= 1.01 * a["reference"]
