@@ -10,6 +10,7 @@ maximum energy along an edge, and what does a path certify (Eq. 4).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +19,8 @@ from sfx.collision.base import Collision
 from sfx.errors import InvalidConfig, InvalidGoalRegion, StartInCollision, StartOutOfBounds
 from sfx.objects.base import ObjectModel
 
-__all__ = ["Certificate", "Collision", "EscapeProblem", "GoalRegion", "default_resolution"]
+__all__ = ["Certificate", "Collision", "EscapeProblem", "GoalRegion", "SeedMotion",
+           "default_resolution"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,10 @@ class Certificate:
     failure: str = ""
 
 
+SeedMotion = Callable[["EscapeProblem"], Iterable[tuple[str, np.ndarray]]]
+"""A scenario's scripted escape motion: named candidate paths from the problem's start."""
+
+
 @dataclass
 class EscapeProblem:
     """One frame's escape problem.
@@ -76,6 +82,13 @@ class EscapeProblem:
         :func:`default_resolution`.
     certify_factor : the certificate checks paths this many times more densely.
     name : scenario and frame, for messages.
+    require_goal_below : the goal box (and the object above it) must lie below this
+        height (m), the obstacles' lowest point (Sec. IV), or None.
+    seed_motions : the scenario's scripted escape motions: callables
+        ``motion(problem) -> iterable of (name, path)`` (the fish lifted and slid off
+        the shovel, the strap pulled off the ear, the band rolled over the rim).
+        :mod:`sfx.seeds` certifies them like every seed (Eq. 4, dense) and gives the best
+        to the estimators as their starting bound; none of them is trusted unchecked.
     """
 
     model: ObjectModel
@@ -88,6 +101,7 @@ class EscapeProblem:
     certify_factor: int = 8
     name: str = ""
     require_goal_below: float | None = None
+    seed_motions: tuple[SeedMotion, ...] = ()
     e_start: float = field(init=False)
 
     def __post_init__(self) -> None:
