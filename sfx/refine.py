@@ -2,19 +2,25 @@
 
 A planner's escape path in a high-dimensional space (a band of 9 points has 27 DoF) is
 far from optimal where it matters: at its bottleneck, the highest-energy state. Any
-collision-free path from x_init to the goal gives an upper bound on the escape energy,
-so a path can be improved locally and the improvement kept only if it stays valid:
+collision-free path from x_init to the goal gives an upper bound on the escape energy
+(Eq. 4), so a path can be improved locally and the improvement kept only if it stays
+valid:
 
 1. densify the path (waypoints at most ``spacing`` apart, object displacement);
-2. repeatedly take the bottleneck (the waypoint or edge of highest energy) and propose
-   a new position for that waypoint: a step down the energy gradient (models in R^n:
-   bands, point masses) or a random perturbation of adaptive size (every model, through
-   its :meth:`~sfx.objects.ObjectModel.perturb`: SE(3) bases perturb position and
-   orientation, joints their angles);
-3. accept the move only if the new state is valid and both new edges are collision-free
-   at the certificate's resolution with their maximum energy below the old bottleneck
-   (refined paths hug obstacles: checks at the planner's coarser resolution would let
-   edges graze them between checked states).
+2. repeatedly pick a waypoint at the top of the path (within a small tolerance of the
+   bottleneck, the highest-energy state or edge, so that a plateau of equally high
+   waypoints is lowered one by one) and propose a move in the model's tangent space
+   (position, rotation vector and joints for an SE(3)-based model; the coordinates
+   themselves in R^n): a step down the energy gradient, a step down the gradient of a
+   random block of coordinates (several joints, or a few band points, at once, the
+   others held), or a random perturbation of adaptive size
+   (:meth:`~sfx.objects.ObjectModel.perturb`). The move is applied to a window of
+   neighbouring waypoints too, tapered;
+3. accept it only if the moved waypoint's energy drops, every new state is valid with
+   energy below the bottleneck, and every new edge is collision-free at the
+   certificate's resolution with its maximum energy at most the bottleneck (refined
+   paths hug obstacles: checks at the planner's coarser resolution would let edges graze
+   them between checked states).
 
 The bottleneck never rises, the path stays connected, its ends are fixed, and the result
 is certified (dense re-check) like any planner path. Deterministic for a seed and an
@@ -32,7 +38,9 @@ import numpy as np
 from sfx.problem import EscapeProblem
 
 WINDOWS = (0, 1, 3, 8, 20)
-"""Half-widths of the windows of waypoints moved together (Euclidean models)."""
+"""Half-widths of the windows of waypoints moved together."""
+PLATEAU = 1e-3
+"""Waypoints within this fraction of C(sigma) of the bottleneck count as its top."""
 
 
 @dataclass
@@ -65,17 +73,83 @@ def perturb(problem: EscapeProblem, x: np.ndarray, sigma: float,
     return problem.model.perturb(x, sigma, rng)
 
 
-def _gradient_step(problem: EscapeProblem, x: np.ndarray, sigma: float) -> np.ndarray | None:
-    """A step of length ``sigma`` (largest point move) down the energy gradient."""
-    m = problem.model
+# ----------------------------------------------------------------------------- tangent space
+
+
+def tangent_dim(problem: EscapeProblem) -> int:
+    """Dimension of the model's tangent space (its degrees of freedom)."""
+    return int(problem.model.space.n_dof)
+
+
+def retract(problem: EscapeProblem, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The state reached from ``x`` by the tangent vector ``v``: an SE(3) block moves its
+    position by ``v[:3]`` (m) and turns by the rotation vector ``v[3:6]`` (rad, world
+    frame, about the block's position); real coordinates add. Bounded coordinates are
+    clipped to the problem's bounds."""
+    space = problem.model.space
+    if space.se3:
+        from sfx.objects.quaternion import axis_angle_quat, quat_mul
+
+        y = x.copy()
+        y[:3] += v[:3]
+        w = v[3:6]
+        angle = float(np.linalg.norm(w))
+        if angle > 0.0:
+            q = quat_mul(axis_angle_quat(w / angle, np.array([angle])), x[3:7][None])[0]
+            y[3:7] = q / np.linalg.norm(q)
+        y[7:] += v[6:]
+    else:
+        y = x + v
+    idx = problem.model.bounded_indices
+    y[idx] = np.clip(y[idx], problem.low, problem.high)
+    return y
+
+
+def log_map(problem: EscapeProblem, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The tangent vector at ``x`` that :func:`retract` maps to ``y`` (inverse, before
+    clipping)."""
+    if not problem.model.space.se3:
+        return np.asarray(y - x, float)
+    from sfx.objects.quaternion import quat_mul
+
+    qx = x[3:7] * np.array([-1.0, -1.0, -1.0, 1.0])
+    d = quat_mul(y[3:7][None], qx[None])[0]  # y = d x
+    if d[3] < 0:
+        d = -d
+    s = float(np.linalg.norm(d[:3]))
+    w = np.zeros(3) if s < 1e-15 else d[:3] / s * 2.0 * math.atan2(s, d[3])
+    return np.concatenate([y[:3] - x[:3], w, y[7:] - x[7:]])
+
+
+def _scales(problem: EscapeProblem, x: np.ndarray, h: float = 1e-4) -> np.ndarray:
+    """How far (m) the object's points move per unit of each tangent coordinate."""
+    m, n = problem.model, tangent_dim(problem)
+    eye = np.eye(n) * h
+    return np.array([max(m.displacement(x, retract(problem, x, eye[j])) / h, 1e-9)
+                     for j in range(n)])
+
+
+def _gradient_step(problem: EscapeProblem, x: np.ndarray, sigma: float,
+                   block: np.ndarray | None = None) -> np.ndarray | None:
+    """A step down the energy gradient (in coordinates scaled to metres of point motion)
+    whose largest point move is ``sigma``; only the coordinates in ``block`` move if it
+    is given."""
+    m, n = problem.model, tangent_dim(problem)
+    scale = _scales(problem, x)
     h = 1e-6
-    eye = np.eye(len(x)) * h
-    e = m.energy(np.concatenate([x + eye, x - eye]))
-    g = (e[: len(x)] - e[len(x):]) / (2 * h)
-    per_point = m.displacement(np.zeros_like(g), g)  # the largest point move of a step g
-    if not per_point > 0:
+    basis = np.eye(n) * (h / scale)[:, None]
+    states = np.array([retract(problem, x, s * b) for b in basis for s in (1.0, -1.0)])
+    e = m.energy(states).reshape(n, 2)
+    g = (e[:, 0] - e[:, 1]) / (2 * h)  # dE per metre of point motion, per coordinate
+    if block is not None:
+        g = np.where(block, g, 0.0)
+    if not np.any(g):
         return None
-    return x - sigma * g / per_point
+    v = -g / scale
+    d = m.displacement(x, retract(problem, x, v))
+    if not d > 0:
+        return None
+    return retract(problem, x, v * (sigma / d))
 
 
 def refine_bottleneck(
@@ -94,56 +168,67 @@ def refine_bottleneck(
     spacing = spacing or 10.0 * res
     p = list(densify(problem, np.asarray(path, float), spacing))
     energy = problem.model.energy
-    e = [float(energy(x)) for x in p]
+    e = [float(v) for v in energy(np.asarray(p))]
     em = [problem.edge(p[i], p[i + 1], dense=True)[1] for i in range(len(p) - 1)]
-    euclid = not problem.model.space.se3  # gradient steps and windows in R^n
+    n_tan = tangent_dim(problem)
     sigma = 2.0 * res
     proposals = accepted = 0
     trace: list[tuple[float, float]] = []
     last = max(max(e), max(em)) if em else max(e)
-    while True:
+    while len(p) > 2:
         if iterations is not None:
             if proposals >= iterations:
                 break
         elif time.perf_counter() - t0 >= time_s:
             break
         ev, emv = np.asarray(e), np.asarray(em)
-        iw, ie = int(np.argmax(ev[1:-1])) + 1 if len(p) > 2 else 0, int(np.argmax(emv))
-        if len(p) <= 2:
-            break
-        if emv[ie] > ev[iw]:
-            cands = [j for j in (ie, ie + 1) if 0 < j < len(p) - 1]
-            if not cands:  # the bottleneck edge joins the fixed ends: split it
-                mid = problem.model.interpolate(p[ie], p[ie + 1], np.array([0.5]))[0]
-                p.insert(ie + 1, mid)
-                e.insert(ie + 1, float(energy(mid)))
-                em[ie:ie + 1] = [problem.edge(p[ie], mid, dense=True)[1],
-                                  problem.edge(mid, p[ie + 2], dense=True)[1]]
-                continue
-            i = cands[int(rng.integers(len(cands)))]
-            bottleneck = float(emv[ie])
-        else:
-            i, bottleneck = iw, float(ev[iw])
+        bottleneck = float(max(ev.max(), emv.max()))
+        if bottleneck - problem.e_start <= 0.0:
+            break  # C(sigma) = 0 cannot be lowered
+        tol = PLATEAU * (bottleneck - problem.e_start)
+        top = set(np.flatnonzero(ev[1:-1] >= bottleneck - tol) + 1)
+        for j in np.flatnonzero(emv >= bottleneck - tol):
+            ends = [k for k in (j, j + 1) if 0 < k < len(p) - 1]
+            if not ends:  # a top edge joins the fixed ends: split it
+                mid = problem.model.interpolate(p[j], p[j + 1], np.array([0.5]))[0]
+                p.insert(j + 1, mid)
+                e.insert(j + 1, float(energy(mid)))
+                em[j:j + 1] = [problem.edge(p[j], mid, dense=True)[1],
+                               problem.edge(mid, p[j + 2], dense=True)[1]]
+                top = set()
+                break
+            top.update(ends)
+        if not top:
+            continue
+        cands = sorted(top)
+        i = cands[int(rng.integers(len(cands)))]
         proposals += 1
         x = p[i]
-        y = _gradient_step(problem, x, sigma) if euclid and rng.random() < 0.5 else None
+        r = rng.random()
+        y = None
+        if r < 0.6:  # down the gradient: every coordinate, or a random block of them
+            block = None
+            if r >= 0.3 and n_tan > 1:
+                block = rng.random(n_tan) < rng.uniform(0.1, 0.5)
+            y = _gradient_step(problem, x, sigma, block)
         if y is None:
             y = perturb(problem, x, sigma, rng)
-        # Euclidean models move a window of neighbours with the bottleneck (tapered)
-        w = int(rng.choice(WINDOWS)) if euclid else 0
+        v = log_map(problem, x, y)
+        w = int(rng.choice(WINDOWS))
         lo, hi = max(1, i - w), min(len(p) - 2, i + w)
-        idx = range(lo, hi + 1)
-        delta = y - x
-        new = {k: p[k] + math.cos(0.5 * math.pi * (k - i) / (w + 1)) ** 2 * delta for k in idx}
-        new_e = {k: float(energy(v)) for k, v in new.items()}
-        ok = all(v < bottleneck for v in new_e.values()) and all(
-            problem.valid_one(v) for v in new.values())
+        new = {k: (y if k == i else retract(problem, p[k],
+                                             math.cos(0.5 * math.pi * (k - i) / (w + 1)) ** 2 * v))
+               for k in range(lo, hi + 1)}
+        new_e = dict(zip(new, (float(v_) for v_ in energy(np.asarray(list(new.values())))),
+                         strict=True))
+        ok = new_e[i] < e[i] and all(v_ < bottleneck for v_ in new_e.values()) and all(
+            problem.valid_one(v_) for v_ in new.values())
         new_em: dict[int, float] = {}
         if ok:
             for j in range(lo - 1, hi + 1):
                 a, b = new.get(j, p[j]), new.get(j + 1, p[j + 1])
                 good, emax = problem.edge(a, b, bottleneck - problem.e_start, dense=True)
-                if not (good and emax < bottleneck):
+                if not (good and emax <= bottleneck):
                     ok = False
                     break
                 new_em[j] = emax
@@ -152,10 +237,10 @@ def refine_bottleneck(
             continue
         accepted += 1
         sigma = min(sigma * 1.5, 20.0 * res)
-        for k, v in new.items():
-            p[k], e[k] = v, new_e[k]
-        for j, v in new_em.items():
-            em[j] = v
+        for k, v_ in new.items():
+            p[k], e[k] = v_, new_e[k]
+        for j, v_ in new_em.items():
+            em[j] = v_
         bott = max(max(e), max(em))
         if bott < last - 1e-9 * abs(last):
             last = bott
@@ -168,7 +253,7 @@ def refine_bottleneck(
                 p.insert(j + 1, mid)
                 e.insert(j + 1, float(energy(mid)))
                 em[j:j + 1] = [problem.edge(a, mid, dense=True)[1],
-                                 problem.edge(mid, b, dense=True)[1]]
+                               problem.edge(mid, b, dense=True)[1]]
     bott = max(max(e), max(em)) if em else max(e)
     return Refined(np.asarray(p), float(bott), proposals, accepted, time.perf_counter() - t0,
                    trace)

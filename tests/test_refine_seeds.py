@@ -5,7 +5,7 @@ import pytest
 
 from sfx.refine import refine_bottleneck
 from sfx.scenarios.toys import ball_in_cup
-from sfx.seeds import best_seed, candidates
+from sfx.seeds import best_seed, candidates, evaluate, named_candidates
 
 
 def test_a_cage_without_a_lift_path_has_no_seed():
@@ -18,19 +18,23 @@ def test_a_cage_without_a_lift_path_has_no_seed():
         toy.close()
 
 
-def test_a_band_seed_stretches_over_the_top_and_certifies():
+def test_a_band_seed_rolls_over_the_rim_below_the_papers_reference():
     from sfx.config import compose
     from sfx.scenarios import load_scene
 
     with load_scene(compose(["scenario=band"]).scenario, "n4") as scene:
         p = scene.problem
-        paths = list(candidates(p, np.random.default_rng(0)))
-        assert len(paths) == 4 * 5  # per goal state: the straight edge and four stretches
-        seed = best_seed(p, seed=0)
-        cert = p.certify(seed)
-        assert cert.valid
-        assert 0.0 < cert.cost  # the top is wider than the relaxed band: it must stretch
-        assert len(seed) == 4
+        named = list(named_candidates(p, np.random.default_rng(0)))
+        assert len(named) == 4 * 5 + 1  # per goal state the straight edge and four
+        assert named[-1][0].startswith("rolled over the rim")  # stretches; the roll-off
+        found = evaluate(p, seed=0)
+        cert = p.certify(found.path)
+        assert cert.valid and cert.cost == pytest.approx(found.cost, abs=1e-12)
+        assert found.name.startswith("rolled over the rim")
+        # the tilted band passes the rim with less stretch than the paper's horizontal one
+        assert 0.0 < found.cost < 0.97 * scene.reference
+        stretches = [o.cost for o in found.outcomes if o.name.startswith("model motion")]
+        assert found.cost < 0.5 * min(stretches)
 
 
 def test_refinement_lowers_the_bottleneck_and_stays_certified(fixed_problem):

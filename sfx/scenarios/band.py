@@ -33,8 +33,11 @@ drawn only (the bounds are the floor).
 
 from __future__ import annotations
 
+import logging
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -56,6 +59,8 @@ from sfx.scenarios.base import (
 
 if TYPE_CHECKING:
     from sfx.collision.world import CollisionWorld
+
+log = logging.getLogger(__name__)
 
 PAPER_RELATIVE_ERROR = {3: 0.15, 4: 0.48, 5: 0.94, 6: 1.58, 7: 2.70, 8: 3.39, 9: 5.80}
 """The paper's relative error of BIT* against the reference at 300 s, per n_b."""
@@ -202,7 +207,192 @@ def make_problem(cfg: BandScenario, n: int, start: np.ndarray,
         goal=GoalRegion(low=g_lo, high=g_hi),
         resolution=cfg.resolution,
         name=f"band n_b={n}",
+        seed_motions=(partial(rolloff_paths, cfg, n),),
     )
+
+
+# ----------------------------------------------------------------------------- roll-off
+
+ROLL_TILTS = (20.0,)
+"""Tilts (deg) of the band's plane in the scripted roll-off (:func:`rolloff_paths`): the
+least stretch in a coarse search over 12-24 degrees for n_b = 3, 5, 6, 7 (within 2 % of
+the best of them at every n_b)."""
+
+
+def _section(cfg: BandScenario, z0: float, t: float, m: int = 400) -> np.ndarray | None:
+    """Boundary points of the solid's section by the plane z = z0 + t x, in the plane's
+    coordinates (u along its slope, v = y), or None if the plane misses the solid. The
+    frustum is convex, so the section is too: its support function is the maximum over
+    these points (plus a margin in :func:`_tight_polygon`). The corners where the plane
+    meets the top rim are included exactly."""
+    rb, s = cfg.base_radius, (cfg.top_radius - cfg.base_radius) / cfg.height
+    big = cfg.top_radius * 1.001
+    x = np.linspace(-big, big, m)
+    if t > 0:  # the chord on the top face: z = h at x = (h - z0) / t
+        xh = (cfg.height - z0) / t
+        if abs(xh) < cfg.top_radius:
+            x = np.sort(np.r_[x, xh, np.nextafter(xh, -np.inf)])
+    z = z0 + t * x
+    r = rb + s * z
+    inside = (z >= 0.0) & (z <= cfg.height) & (r >= np.abs(x))
+    if not inside.any():
+        return None
+    x, r = x[inside], r[inside]
+    y = np.sqrt(np.maximum(r * r - x * x, 0.0))
+    u = x * math.sqrt(1.0 + t * t)
+    return np.concatenate([np.stack([u, y], 1), np.stack([u, -y], 1)])
+
+
+def _polygon_energy(pts: np.ndarray, theta: np.ndarray, k: float, rest: float,
+                    v_prev: np.ndarray, margin: float) -> tuple[float, np.ndarray, np.ndarray]:
+    """Energy (Eq. 2, plus the pull towards ``v_prev``) of the polygon of support lines at
+    ``theta``, its gradient in ``theta`` (the support value's derivative is that of its
+    touching point, the envelope theorem) and the vertices in band-point order (point j
+    between sides j-1 and j). Infinite energy if the angles do not make a bounded polygon."""
+    n = len(theta)
+    gaps = np.diff(np.r_[theta, theta[0] + 2.0 * math.pi])
+    if np.min(gaps) <= 1e-6 or np.max(gaps) >= math.pi - 1e-3:
+        return math.inf, np.zeros(n), np.zeros((n, 2))
+    nrm = np.stack([np.cos(theta), np.sin(theta)], 1)
+    dn = np.stack([-np.sin(theta), np.cos(theta)], 1)
+    proj = pts @ nrm.T
+    arg = np.argmax(proj, axis=0)
+    c = proj[arg, np.arange(n)] + margin
+    dc = np.einsum("ij,ij->i", pts[arg], dn)  # d c_i / d theta_i
+    j = np.roll(np.arange(n), -1)  # vertex i joins lines i and i + 1
+    a11, a12, a21, a22 = nrm[:, 0], nrm[:, 1], nrm[j, 0], nrm[j, 1]
+    det = a11 * a22 - a12 * a21
+    vx = (c * a22 - c[j] * a12) / det
+    vy = (a11 * c[j] - a21 * c) / det
+    v = np.stack([vx, vy], 1)
+    # d v_i / d theta_i = A^-1 [dc_i - dn_i . v_i, 0]; d v_i / d theta_{i+1} = A^-1 [0, ...]
+    r1 = dc - np.einsum("ij,ij->i", dn, v)
+    r2 = dc[j] - np.einsum("ij,ij->i", dn[j], v)
+    dvi = np.stack([r1 * a22, -r1 * a21], 1) / det[:, None]
+    dvj = np.stack([-r2 * a12, r2 * a11], 1) / det[:, None]
+    pv = np.roll(v, 1, axis=0)  # band points: point m is vertex m - 1
+    dpi, dpj = np.roll(dvi, 1, axis=0), np.roll(dvj, 1, axis=0)
+    seg = pv - np.roll(pv, 1, axis=0)  # side m: point m-1 -> m
+    length = np.linalg.norm(seg, axis=1)
+    stretch = np.maximum(length - rest, 0.0)
+    unit = seg / np.maximum(length, 1e-12)[:, None]
+    d_point = k * stretch[:, None] * unit  # dE/d p_m from side m
+    d_point = d_point - np.roll(k * stretch[:, None] * unit, -1, axis=0)  # and side m + 1
+    d_point = d_point + 2.0 * (pv - v_prev)
+    energy = float(0.5 * k * np.sum(stretch ** 2) + np.sum((pv - v_prev) ** 2))
+    # point m = vertex m - 1 depends on theta_{m-1} (dpi) and theta_m (dpj)
+    grad = np.roll(np.einsum("ij,ij->i", d_point, dpi), -1) + np.einsum("ij,ij->i", d_point, dpj)
+    return energy, grad, pv
+
+
+def _tight_polygon(pts: np.ndarray, k: float, rest: float, theta0: np.ndarray,
+                   v_prev: np.ndarray, margin: float = 2e-3,
+                   restart: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The polygon of least elastic energy (Eq. 2) around the section ``pts``, among
+    polygons cut out by one support line per band side, from the angles ``theta0`` (a
+    warm start) and, with ``restart``, from equal angles (no collapsed side). A pull of 1 J/m^2 towards the
+    previous vertices ``v_prev`` (in the plane's coordinates; ~1e-4 J for a 1 cm move)
+    keeps successive polygons of a sweep close and picks one where many are relaxed.
+    Returns its vertices (in the plane, in band-point order) and angles."""
+    from scipy.optimize import minimize
+
+    def f(th: np.ndarray) -> tuple[float, np.ndarray]:
+        e, g, _ = _polygon_energy(pts, th, k, rest, v_prev, margin)
+        return (1e3, np.zeros_like(th)) if not math.isfinite(e) else (e, g)
+
+    n = len(theta0)
+    th, value = theta0, f(theta0)[0]
+    regular = (np.mean(theta0 - 2.0 * math.pi * np.arange(n) / n)
+               + 2.0 * math.pi * np.arange(n) / n)
+    for start in (theta0, regular) if restart else (theta0,):
+        best = minimize(f, start, jac=True, method="BFGS", options={"maxiter": 200})
+        if best.fun < value:
+            th, value = np.asarray(best.x, float), float(best.fun)
+    e, _, v = _polygon_energy(pts, th, k, rest, v_prev, margin)
+    if not math.isfinite(e):
+        raise ValueError("no bounded polygon from these angles")
+    return v, th
+
+
+def rolloff_paths(cfg: BandScenario, n: int, problem: EscapeProblem,
+                  tilts: tuple[float, ...] = ROLL_TILTS) -> Iterator[tuple[str, np.ndarray]]:
+    """Scripted escapes: the band rolled over the wide top end, tilted (unchecked;
+    :mod:`sfx.seeds` certifies them).
+
+    The band stays in a plane that rises up the frustum tilting to ``tilt`` (reached
+    0.15 m above the start), its high side passing over the top rim first; at each of
+    the sweep's heights (1 cm apart, halved where the edge between two of them would
+    touch the frustum) it is the polygon of least energy around the solid's section by
+    that plane (:func:`_tight_polygon`: a plane section of a convex solid is convex, and
+    a polygon around it in the plane touches nothing). Once the plane clears the top the
+    band is lifted clear and shrinks into a relaxed goal state. In this model the narrow
+    end stands on the floor (the bounds' z >= 0), so the wide end is the only way off. A
+    tilted band passes the rim with less stretch than the horizontal one of the paper's
+    reference, which is an upper bound for that reason.
+    """
+    k, rest = stiffness(cfg, n), rest_length(cfg, n)
+    x0 = problem.start
+    p0 = x0.reshape(n, 3)
+    z_start = float(np.mean(p0[:, 2]))
+    goal = problem.model.sample_goal(np.random.default_rng(0), np.asarray(problem.goal.low),
+                                     np.asarray(problem.goal.high))
+
+    def tilt_at(zc: float, t_max: float) -> float:
+        return t_max * min(1.0, max(0.0, zc - z_start) / 0.15)
+
+    def state(zc: float, t_max: float, theta: np.ndarray, prev: np.ndarray,
+              restart: bool = True):
+        t = tilt_at(zc, t_max)
+        pts = _section(cfg, zc, t)
+        if pts is None:
+            return None, theta
+        q = prev.reshape(n, 3)
+        v, th = _tight_polygon(pts, k, rest, theta,
+                               np.stack([q[:, 0] * math.sqrt(1.0 + t * t), q[:, 1]], 1),
+                               restart=restart)
+        xs = v[:, 0] / math.sqrt(1.0 + t * t)
+        band = np.stack([xs, v[:, 1], zc + t * xs], 1)
+        if np.any(band[:, 2] < 0.0):
+            return None, theta
+        return band.reshape(-1), th
+
+    phi = np.unwrap(np.arctan2(p0[:, 1], p0[:, 0]))
+    if phi[-1] < phi[0]:
+        return  # the start polygon runs clockwise: not the relaxed start of this scenario
+    # tilt the plane down towards the start polygon's vertex nearest to -x (a vertex on
+    # the low side, a side passing the rim first on the high side): the frame turns by
+    # psi about the axis, and back at the end
+    j = int(np.argmin(np.abs(np.mod(phi - math.pi + math.pi, 2.0 * math.pi) - math.pi)))
+    psi = float(phi[j] - math.pi)
+    rot = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0],
+                    [0.0, 0.0, 1.0]])
+    x0 = (p0 @ rot).reshape(-1)  # the start in the turned frame (rot.T applied)
+    phi = phi - psi
+    for tilt in tilts:
+        t_max = math.tan(math.radians(tilt))
+        states, theta = [x0], phi + math.pi / n  # side j's normal, between points j, j+1
+        zc, dz, restart = z_start, 0.01, True
+        while _section(cfg, zc + dz, tilt_at(zc + dz, t_max)) is not None:
+            x, th = state(zc + dz, t_max, theta, states[-1], restart)
+            if x is not None and problem.edge(states[-1], x, dense=True)[0]:
+                states.append(x)
+                theta, zc, dz, restart = th, zc + dz, min(0.01, 2.0 * dz), True
+            elif dz > 1e-3:
+                dz *= 0.5
+            elif restart:  # a jump to another arrangement: follow the present one instead
+                dz, restart = 0.01, False
+            else:
+                break
+        else:
+            last = states[-1].reshape(n, 3)
+            lifted = last + np.array([0.0, 0.0, max(0.0, cfg.height + 0.01 - last[:, 2].min())])
+            states.append(lifted.reshape(-1))
+            back = (np.array(states).reshape(len(states), n, 3) @ rot.T).reshape(len(states), -1)
+            back[0] = problem.start
+            yield f"rolled over the rim, tilted {tilt:g} deg", np.vstack([back, goal])
+            continue
+        log.info("%s: roll-off tilted %g deg: no collision-free sweep past %.3f m (dropped)",
+                 problem.name, tilt, zc)
 
 
 def _build(cfg: BandScenario, frame: Frame) -> Scene:

@@ -51,6 +51,7 @@ from sfx.scenarios.base import (
     collision_of,
     problem_field,
 )
+from sfx.seeds import slide_escapes
 
 if TYPE_CHECKING:
     from sfx.collision.world import CollisionWorld
@@ -385,7 +386,7 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
         goal=GoalRegion(low=tuple(low[:3]), high=(high[0], high[1], z_goal)),
         resolution=cfg.resolution or default_resolution(collision.min_feature,
                                                         cfg.resolution_fraction),
-        name=f"fish[{frame.index}]", require_goal_below=bottom)
+        name=f"fish[{frame.index}]", require_goal_below=bottom, seed_motions=(slide_escapes,))
     return Scene(problem, world, frame, reference=None, reference_note=(
         "none in closed form (tests/scenarios/test_fish.py certifies a lower bound while the "
         "fish lies in the shovel)"), camera=Camera((-0.12, 0.0, 0.08), 0.8, 60.0, -35.0))

@@ -51,7 +51,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -310,28 +312,70 @@ def simulate(cfg: MaskScenario, n_frames: int | None = None) -> list[tuple[np.nd
     return out
 
 
+def _drag(cfg: MaskScenario, problem: EscapeProblem,
+          legs: tuple[tuple[int, tuple[tuple[float, float, float], ...]], ...]) -> np.ndarray:
+    """Fingers drag free points one after another: each leg ``(point, waypoints)`` moves
+    that point from where it is along ``waypoints`` (m) while the points of earlier legs
+    stay where their legs left them; the other points follow the flow (two steps per
+    1 mm of the finger). Then the strap relaxes (2000 steps) and moves straight to a
+    relaxed goal state. The path keeps every 10th state (and the last ones)."""
+    lo, hi = np.asarray(problem.goal.low), np.asarray(problem.goal.high)
+    goal = problem.model.sample_goal(np.random.default_rng(0), lo, hi)
+    flow = StrapFlow(cfg, obstacle_capsules())
+    pts = problem.start.reshape(6, 3).copy()
+    states = [problem.start]
+    held: tuple[int, ...] = ()
+    for point, waypoints in legs:
+        finger = np.array([pts[point], *waypoints])
+        n = math.ceil(np.sum(np.linalg.norm(np.diff(finger, axis=0), axis=1))
+                      / (0.5 * cfg.max_move))
+        held = (*held, point)
+        for i in range(1, n + 1):
+            pts[point] = _along(finger, i / n)
+            pts = flow.run(pts, 2, held=held)
+            if i % 10 == 0 or i == n:
+                states.append(pts.reshape(-1).copy())
+    states += [flow.run(pts, 2000).reshape(-1), goal]
+    return np.array(states)
+
+
+OVER_TOP = ((-0.12, 0.06, 0.42), (0.3, 0.0, 0.42), (0.6, 0.0, 0.0))
+UNDER_BOTTOM = ((-0.12, 0.06, -0.42), (0.3, 0.0, -0.42), (0.6, 0.0, 0.0))
+"""Finger routes (m) over the top and under the bottom of the ear (:func:`removal_paths`)."""
+ROUTES = (("around the rim", REMOVAL, ((3,), (2,))),
+          ("over the top", OVER_TOP, ((1, 2, 3, 4), (2, 1, 3, 4))),
+          ("under the bottom", UNDER_BOTTOM, ((4, 3, 2, 1), (3, 4, 2, 1))))
+"""Scripted removals: a route and the orders (0-based free points) in which fingers drag
+points along it, one after another."""
+
+
+def removal_paths(cfg: MaskScenario, problem: EscapeProblem,
+                  routes: tuple = ROUTES) -> Iterator[tuple[str, np.ndarray]]:
+    """Scripted removals of the strap (unchecked; :mod:`sfx.seeds` certifies them): the
+    straight edge to a relaxed goal state, then fingers dragging free points one after
+    another along each of ``routes`` (around the rim, over the top, under the bottom of
+    the ear) while the others follow the flow (:func:`_drag`). The problem's seed
+    motions."""
+    lo, hi = np.asarray(problem.goal.low), np.asarray(problem.goal.high)
+    goal = problem.model.sample_goal(np.random.default_rng(0), lo, hi)
+    yield "straight to a relaxed strap", np.array([problem.start, goal])
+    for route, waypoints, orders in routes:
+        for order in orders:
+            names = ", ".join(str(i + 1) for i in order)
+            yield (f"point{'s' if len(order) > 1 else ''} {names} dragged {route}",
+                   _drag(cfg, problem, tuple((i, waypoints) for i in order)))
+
+
 def removal_bound(cfg: MaskScenario, problem: EscapeProblem) -> float:
     """A certified upper bound (J, Eq. 4) of a frame's escape energy from two scripted paths.
 
     (a) Straight to a relaxed goal state. (b) A finger drags point 4 along ``REMOVAL``:
     back behind the rim, out, forward past the ear, to the goal box; the other points
     follow the flow; then the strap relaxes and moves straight to that goal state. The
-    better certified path counts (inf if neither is valid). Deterministic.
+    better certified path counts (inf if neither is valid). Deterministic. (The frames'
+    ``removal_bound``; the problem's seed motions, :func:`removal_paths`, try more routes.)
     """
-    lo, hi = np.asarray(problem.goal.low), np.asarray(problem.goal.high)
-    goal = problem.model.sample_goal(np.random.default_rng(0), lo, hi)
-    flow = StrapFlow(cfg, obstacle_capsules())
-    pts = problem.start.reshape(6, 3).copy()
-    finger = np.array([pts[3], *REMOVAL])
-    n = math.ceil(np.sum(np.linalg.norm(np.diff(finger, axis=0), axis=1)) / (0.5 * cfg.max_move))
-    states = [problem.start]
-    for i in range(1, n + 1):
-        pts[3] = _along(finger, i / n)
-        pts = flow.run(pts, 2, held=(3,))
-        if i % 10 == 0 or i == n:
-            states.append(pts.reshape(-1).copy())
-    states += [flow.run(pts, 2000).reshape(-1), goal]
-    paths = (np.array([problem.start, goal]), np.array(states))
+    paths = [path for _, path in removal_paths(cfg, problem, routes=ROUTES[:1])][:2]
     return min((c.cost for c in map(problem.certify, paths) if c.valid), default=math.inf)
 
 
@@ -431,7 +475,7 @@ def make_problem(cfg: MaskScenario, x: np.ndarray, name: str = "mask",
         model=model, collision=collision, low=np.tile(LOW, 6), high=np.tile(HIGH, 6),
         start=np.asarray(x, float), goal=GoalRegion(low=tuple(c - h), high=tuple(c + h)),
         resolution=default_resolution(collision.min_feature, cfg.resolution_fraction),
-        name=name)
+        name=name, seed_motions=(partial(removal_paths, cfg),))
 
 
 def _build(cfg: MaskScenario, frame: Frame) -> Scene:
