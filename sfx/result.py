@@ -31,6 +31,12 @@ class EscapeResult:
     path : the certified escape path, shape (n, dim), or ``None``.
     planner_overrun : the planner ignored its termination condition and was stopped at
         a hard deadline (see :class:`sfx.planning.PlannerOverrun`); the result stands.
+    budget_time_s : the run's wall-time budget (s; ``budget.time_s``), which covers the
+        whole run: seed search, planning, refinement and the final certificate.
+    budget_overrun_s : how far ``wall_time_s`` went past ``budget_time_s`` (s; 0 within).
+    over_budget : the overrun is more than the tolerance, 5 % of the budget or 0.5 s
+        whichever is larger (:func:`sfx.estimators.base.budget_overrun`): the run did not
+        keep to its budget, and the reports count it.
     frame_label : the frame's label in its scenario ("" if none).
     reference : the scenario's reference escape energy of this frame (J), if it has one.
     energy_scale, unit : the scenario's reporting unit: energy / energy_scale in ``unit``
@@ -61,6 +67,9 @@ class EscapeResult:
     path: np.ndarray | None = None
     certificate_note: str = ""
     planner_overrun: bool = False
+    budget_time_s: float | None = None
+    budget_overrun_s: float = 0.0
+    over_budget: bool = False
     config: dict[str, Any] = field(default_factory=dict)
     config_hash: str = ""
     frame_label: str = ""
@@ -85,6 +94,8 @@ class EscapeResult:
             f"escape_energy={self.escape_energy:.6g} J "
             f"({'certified' if self.certified else 'no certified path'}){lb} "
             f"in {self.wall_time_s:.2f} s, {self.n_validity_checks} validity checks"
+            + (f" (over its {self.budget_time_s:g} s budget by {self.budget_overrun_s:.2f} s)"
+               if self.over_budget else "")
         )
 
     def to_dict(self, with_path: bool = False) -> dict[str, Any]:
