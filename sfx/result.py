@@ -31,6 +31,8 @@ class EscapeResult:
     path : the certified escape path, shape (n, dim), or ``None``.
     planner_overrun : the planner ignored its termination condition and was stopped at
         a hard deadline (see :class:`sfx.planning.PlannerOverrun`); the result stands.
+    seed_path : the certified seed path the run started from, by name and C(sigma)
+        (:func:`sfx.seeds.evaluate`; "" without one).
     budget_time_s : the run's wall-time budget (s; ``budget.time_s``), which covers the
         whole run: seed search, planning, refinement and the final certificate.
     budget_overrun_s : how far ``wall_time_s`` went past ``budget_time_s`` (s; 0 within).
@@ -67,6 +69,7 @@ class EscapeResult:
     path: np.ndarray | None = None
     certificate_note: str = ""
     planner_overrun: bool = False
+    seed_path: str = ""
     budget_time_s: float | None = None
     budget_overrun_s: float = 0.0
     over_budget: bool = False

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sfx.objects.band import SCALES
-from sfx.problem import EscapeProblem
+from sfx.problem import Certificate, EscapeProblem
 
 __all__ = ["SCALES", "SeedOutcome", "SeedSearch", "best_seed", "candidates", "evaluate",
            "named_candidates", "slide_escapes"]
@@ -88,14 +88,20 @@ class SeedOutcome:
 
 @dataclass
 class SeedSearch:
-    """What :func:`evaluate` found: the best certified path, its name and cost (J), every
-    candidate's outcome and the wall time spent (s)."""
+    """What :func:`evaluate` found: the best certified path, its name, cost (J) and
+    certificate, every candidate's outcome and the wall time spent (s)."""
 
     path: np.ndarray | None
     name: str
     cost: float
     outcomes: list[SeedOutcome]
     wall_time_s: float
+    certificate: Certificate | None = None
+
+    @property
+    def note(self) -> str:
+        """``"<name>: C = <cost> J"``, or "" without a certified seed."""
+        return f"{self.name}: C = {self.cost:.6g} J" if self.path is not None else ""
 
 
 def evaluate(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> SeedSearch:
@@ -106,7 +112,7 @@ def evaluate(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> SeedSea
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    best, best_name, best_cost = None, "", math.inf
+    best, best_name, best_cost, best_cert = None, "", math.inf, None
     outcomes = []
     for name, path in named_candidates(problem, rng, n_goals):
         path = np.asarray(path, float)
@@ -116,12 +122,13 @@ def evaluate(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> SeedSea
         cert = problem.certify(path)
         outcomes.append(SeedOutcome(name, cert.cost if cert.valid else math.inf, cert.failure))
         if cert.valid and cert.cost < best_cost:
-            best, best_name, best_cost = path, name, cert.cost
+            best, best_name, best_cost, best_cert = path, name, cert.cost, cert
             if best_cost <= 0.0:
                 break
     log.debug("%s: seeds %s", problem.name,
               "; ".join(f"{o.name}: {o.cost:.4g} {o.note}" for o in outcomes))
-    return SeedSearch(best, best_name, best_cost, outcomes, time.perf_counter() - t0)
+    return SeedSearch(best, best_name, best_cost, outcomes, time.perf_counter() - t0,
+                      best_cert)
 
 
 def best_seed(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> np.ndarray | None:

@@ -10,6 +10,7 @@ budget, seed and frame; keyword arguments named like config fields override the 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 from typing import Any, TypeVar
@@ -18,7 +19,7 @@ import numpy as np
 
 from sfx.errors import InvalidBudget, UnknownName
 from sfx.planning import Counters, path_length
-from sfx.problem import EscapeProblem
+from sfx.problem import Certificate, EscapeProblem
 from sfx.result import EscapeResult
 
 
@@ -28,9 +29,12 @@ class Budget:
 
     Attributes
     ----------
-    time_s : wall-time budget, seconds (> 0).
+    time_s : wall-time budget, seconds (> 0). It covers the whole run: the seed search,
+        planning, refinement and the final certificate; a run that goes past it by more
+        than :data:`OVERRUN_FRACTION` of it or :data:`OVERRUN_MIN_S` says so in its
+        result (``over_budget``).
     iterations : optional planner-iteration budget; with a fixed seed it makes a run
-        deterministic whatever the machine's speed.
+        deterministic whatever the machine's speed (``time_s`` is then a safety net).
     trace_interval_s : spacing of anytime-trace samples, seconds.
     """
 
@@ -52,6 +56,19 @@ class Budget:
             )
 
 
+OVERRUN_FRACTION = 0.05
+OVERRUN_MIN_S = 0.5
+"""A run is over budget when its wall time exceeds ``budget.time_s`` by more than this
+fraction of it or this many seconds, whichever is larger."""
+
+
+def budget_overrun(time_s: float, wall_time_s: float) -> tuple[float, bool]:
+    """How far (s) a run of ``wall_time_s`` went past its budget ``time_s``, and whether
+    that is more than the tolerance (:data:`OVERRUN_FRACTION`, :data:`OVERRUN_MIN_S`)."""
+    over = max(0.0, float(wall_time_s) - float(time_s))
+    return over, over > max(OVERRUN_FRACTION * float(time_s), OVERRUN_MIN_S)
+
+
 def certified_result(
     problem: EscapeProblem,
     path: np.ndarray | None,
@@ -70,24 +87,35 @@ def certified_result(
     scenario: str = "",
     frame: int = 0,
     bound_trace: list | None = None,
+    budget: Budget | None = None,
+    t_start: float | None = None,
+    certificate: Certificate | None = None,
 ) -> EscapeResult:
     """Certify ``path`` (Eq. 4, dense re-check) and pack an :class:`EscapeResult`.
 
     ``bound_trace``: rows ``(time_s, certified bound)``; by default the trace's finite
     values (the sublevel searches trace the cost of certified paths only).
+    ``certificate``: the path's certificate if the run has it already (it is not
+    recomputed). ``t_start``: the run's start (``time.perf_counter()``); the wall time is
+    then measured to the end of the certificate, and with ``budget`` the result says
+    whether the run kept to it (:func:`budget_overrun`).
     """
     if bound_trace is None:
         bound_trace = [(float(t), float(c)) for t, _, c in trace if math.isfinite(c)]
     energy, certified, note, length, hybrid = math.inf, False, "no path found", None, None
     n_cert = 0
     if path is not None:
-        cert = problem.certify(path)
+        cert = certificate if certificate is not None else problem.certify(path)
         n_cert = cert.n_checks
         certified, note = cert.valid, cert.failure
         if cert.valid:
             energy = cert.cost
             length = path_length(path)
             hybrid = energy + gamma * length
+    if t_start is not None:
+        wall_time_s = time.perf_counter() - t_start
+    over, flagged = (0.0, False) if budget is None else budget_overrun(budget.time_s,
+                                                                       wall_time_s)
     return EscapeResult(
         scenario=scenario or problem.name,
         frame=frame,
@@ -112,6 +140,9 @@ def certified_result(
         bound_trace=[(float(t), float(c)) for t, c in bound_trace],
         path=path if certified else None,
         certificate_note=note,
+        budget_time_s=None if budget is None else float(budget.time_s),
+        budget_overrun_s=over,
+        over_budget=flagged,
     )
 
 

@@ -91,4 +91,5 @@ def binary(
         wall_time_s=s.elapsed(), trace=s.trace, iterations=s.iterations, planner_cost=e_plus,
         lower_bound=e_minus if best is not None else None,
         lower_bound_kind="probabilistic" if best is not None else None, frame=frame,
+        budget=s.budget, t_start=s.t0, certificate=s.certificate(best),
     )

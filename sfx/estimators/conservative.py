@@ -69,5 +69,6 @@ def conservative(
     return certified_result(
         problem, best, estimator="conservative", planner=planner, seed=seed,
         counters=s.counters, wall_time_s=s.elapsed(), trace=s.trace, iterations=s.iterations,
-        planner_cost=e_hat, frame=frame,
+        planner_cost=e_hat, frame=frame, budget=s.budget, t_start=s.t0,
+        certificate=s.certificate(best),
     )

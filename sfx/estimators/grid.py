@@ -196,8 +196,9 @@ def grid(
 ) -> EscapeResult:
     """Certified bracket [lower, upper] of the escape energy on a grid of ``cells``^d cells.
 
-    ``budget`` and ``seed`` are accepted for a uniform interface; the solver is
-    deterministic and not anytime. ``overrides`` set :class:`GridEstimator` fields.
+    ``seed`` is accepted for a uniform interface; the solver is deterministic and not
+    anytime, so it cannot stop at ``budget.time_s``: a run that takes longer is marked
+    ``over_budget`` in its result. ``overrides`` set :class:`GridEstimator` fields.
     """
     cells = configured(GridEstimator, config, overrides).cells
     _require_grid_problem(problem)
@@ -212,4 +213,5 @@ def grid(
         problem, path, estimator="grid", planner=None, seed=seed, counters=counters,
         wall_time_s=wall, trace=[(wall, 0, cost)], planner_cost=cost,
         lower_bound=lb, lower_bound_kind="certified", frame=frame,
+        budget=budget, t_start=t0,
     )

@@ -2,7 +2,8 @@
 and Algo. 2 (:mod:`sfx.estimators.binary`) share.
 
 Both run RRT inside the sublevel set X_e(x_init) of Eq. 3 (validity: collision-free and
-E <= E(x_init) + e, edges included) for ``iteration_time_s`` per search, or, when
+E <= E(x_init) + e, edges included) for ``iteration_time_s`` per search (at most the time
+left of ``budget.time_s``, which covers the whole run, certificates included), or, when
 ``iterations_per_search`` is set, for that many planner iterations per search: then a run
 with an iteration budget (``budget.iterations``) and a fixed seed is deterministic, whatever
 the machine's speed (``budget.time_s`` stays a safety net and must not bind).
@@ -19,7 +20,7 @@ import numpy as np
 from sfx.errors import InvalidConfig
 from sfx.estimators.base import Budget
 from sfx.planning import Counters, PlannerSettings, planner_spec
-from sfx.problem import EscapeProblem
+from sfx.problem import Certificate, EscapeProblem
 
 __all__ = ["SublevelSearch", "below"]
 
@@ -52,6 +53,8 @@ class SublevelSearch:
         self.k = 0
         self.iterations = 0
         self.trace: list[tuple[float, int, float]] = []
+        self.certificates: dict[int, Certificate] = {}
+        """The certificate of each path :meth:`search` returned, by ``id(path)``."""
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
@@ -85,7 +88,12 @@ class SublevelSearch:
         if not cert.valid:
             log.warning("RRT path failed certification (%s); ignored", cert.failure)
             return None, math.inf
+        self.certificates[id(out.path)] = cert
         return out.path, cert.cost
+
+    def certificate(self, path: np.ndarray | None) -> Certificate | None:
+        """The certificate :meth:`search` computed for ``path`` (None if it has none)."""
+        return None if path is None else self.certificates.get(id(path))
 
     def record(self, best: float) -> None:
         self.trace.append((self.elapsed(), self.iterations, best))
