@@ -89,10 +89,10 @@ PROBE_FRAMES = {"mask": 43, "fish": 69, "band": 3}
 PHASES = {
     "long0": ("key", (0,), 300.0, (0,)),
     "sweep": ("key", (0,), 30.0, None),
-    "long12": ("key", (1, 2), 300.0, (0,)),
-    "long_second": ("key", (0,), 300.0, (1,)),
     "frames": ("other", (0,), 60.0, (0,)),
+    "long12": ("key", (1, 2), 300.0, (0,)),
     "roadmap": ("key", (0,), 300.0, "roadmap"),
+    "long_second": ("key", (0,), 300.0, (1,)),
 }
 """Phase: (frames, seeds, idle-equivalent seconds per run, configurations: indices into
 :data:`CONFIGS`, None for all, or ``"roadmap"``). They run in this order after the
