@@ -20,7 +20,8 @@ valid:
    energy below the bottleneck, and every new edge is collision-free at the
    certificate's resolution with its maximum energy at most the bottleneck (refined
    paths hug obstacles: checks at the planner's coarser resolution would let edges graze
-   them between checked states).
+   them between checked states). Each kind of move and each window width is proposed in
+   proportion to its success so far, and each kind adapts its own step size.
 
 The bottleneck never rises, the path stays connected, its ends are fixed, and the result
 is certified (dense re-check) like any planner path. Deterministic for a seed and an
@@ -39,6 +40,17 @@ from sfx.problem import EscapeProblem
 
 WINDOWS = (0, 1, 3, 8, 20)
 """Half-widths of the windows of waypoints moved together."""
+KINDS = ("gradient", "block", "random")
+"""The kinds of move: down the full gradient, down a random block's, a random step."""
+
+
+def _pick(rng: np.random.Generator, stats: list[list[int]]) -> int:
+    """An option drawn in proportion to its success rate so far ((accepted + 1) /
+    (proposed + 2), at least a tenth of the best's): moves that work on this path are
+    proposed more often, and none is ever dropped."""
+    rate = np.array([(a + 1.0) / (p + 2.0) for p, a in stats])
+    rate = np.maximum(rate, 0.1 * rate.max())
+    return int(rng.choice(len(stats), p=rate / rate.sum()))
 PLATEAU = 1e-3
 """Waypoints within this fraction of C(sigma) of the bottleneck count as its top."""
 
@@ -54,6 +66,9 @@ class Refined:
     trace: list[tuple[float, float]] = field(default_factory=list)
     """Rows ``(time_s, bottleneck - E(x_init))`` as accepted moves lowered it (every move
     is checked at the certificate's resolution)."""
+    moves: dict[str, list[int]] = field(default_factory=dict)
+    """Per kind of move (``gradient``, ``block``, ``random``, and ``window <w>``):
+    ``[proposed, accepted]``."""
 
 
 def densify(problem: EscapeProblem, path: np.ndarray, spacing: float) -> np.ndarray:
@@ -171,9 +186,10 @@ def refine_bottleneck(
     e = [float(v) for v in energy(np.asarray(p))]
     em = [problem.edge(p[i], p[i + 1], dense=True)[1] for i in range(len(p) - 1)]
     n_tan = tangent_dim(problem)
-    sigma = 2.0 * res
+    sigmas = dict.fromkeys(KINDS, 2.0 * res)  # each kind of move adapts its own size
     proposals = accepted = 0
     trace: list[tuple[float, float]] = []
+    moves: dict[str, list[int]] = {k: [0, 0] for k in (*KINDS, *(f"window {w}" for w in WINDOWS))}
     last = max(max(e), max(em)) if em else max(e)
     while len(p) > 2:
         if iterations is not None:
@@ -204,17 +220,22 @@ def refine_bottleneck(
         i = cands[int(rng.integers(len(cands)))]
         proposals += 1
         x = p[i]
-        r = rng.random()
+        kind = KINDS[_pick(rng, [moves[k] for k in KINDS])]
+        sigma = sigmas[kind]
         y = None
-        if r < 0.6:  # down the gradient: every coordinate, or a random block of them
+        if kind != "random":  # down the gradient: every coordinate, or a random block
             block = None
-            if r >= 0.3 and n_tan > 1:
+            if kind == "block" and n_tan > 1:
                 block = rng.random(n_tan) < rng.uniform(0.1, 0.5)
             y = _gradient_step(problem, x, sigma, block)
         if y is None:
+            kind = "random"
+            sigma = sigmas[kind]
             y = perturb(problem, x, sigma, rng)
         v = log_map(problem, x, y)
-        w = int(rng.choice(WINDOWS))
+        w = WINDOWS[_pick(rng, [moves[f"window {w_}"] for w_ in WINDOWS])]
+        for key in (kind, f"window {w}"):
+            moves[key][0] += 1
         lo, hi = max(1, i - w), min(len(p) - 2, i + w)
         new = {k: (y if k == i else retract(problem, p[k],
                                              math.cos(0.5 * math.pi * (k - i) / (w + 1)) ** 2 * v))
@@ -233,10 +254,12 @@ def refine_bottleneck(
                     break
                 new_em[j] = emax
         if not ok:
-            sigma = max(sigma * 0.95, res / 50.0)
+            sigmas[kind] = max(sigma * 0.95, res / 50.0)
             continue
         accepted += 1
-        sigma = min(sigma * 1.5, 20.0 * res)
+        for key in (kind, f"window {w}"):
+            moves[key][1] += 1
+        sigmas[kind] = min(sigma * 1.5, 20.0 * res)
         for k, v_ in new.items():
             p[k], e[k] = v_, new_e[k]
         for j, v_ in new_em.items():
@@ -256,4 +279,4 @@ def refine_bottleneck(
                                problem.edge(mid, b, dense=True)[1]]
     bott = max(max(e), max(em)) if em else max(e)
     return Refined(np.asarray(p), float(bott), proposals, accepted, time.perf_counter() - t0,
-                   trace)
+                   trace, moves)

@@ -191,6 +191,7 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
                 return _cpu_of(overrides(scenario, PROBE_FRAMES[scenario], s, 0, n, 3600.0, "",
                                          per_search=500))[0]
 
+            probe(20)  # compiling (numba) and caches: paid once per process, not measured
             n = 200
             cpu = probe(n)
             while cpu < probe_s and n < 2**22:
