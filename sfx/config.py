@@ -88,10 +88,17 @@ class ProfileConfig:
     band_time_s: float = 20.0
     """Band (fig-quan iv): s per run and runs per n_b."""
     band_seeds: int = 1
+    band_iterations: int | None = None
+    """Band: iteration budget per run (planner iterations plus refinement proposals,
+    ``budget.iterations``); null: ``band_time_s`` alone. With it, ``band_time_s`` (s) is
+    the wall-clock safety net and the runs are deterministic."""
     qual_time_s: float = 3.0
     """Mask and fish (fig-qual): s per run, runs per frame, every ``qual_frame_step``-th frame."""
     qual_seeds: int = 2
     qual_frame_step: int = 2
+    qual_iterations: int | None = None
+    """Mask and fish: iteration budget per run (as ``band_iterations``); null:
+    ``qual_time_s`` alone, else ``qual_time_s`` (s) is the safety net."""
     phys_time_s: float = 5.0
     """Bowls (fig-phys ii): s per run and runs per object and bowl."""
     phys_seeds: int = 3
