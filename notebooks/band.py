@@ -17,15 +17,17 @@
 #
 # A closed band of n_b = 3..9 points (3 n_b DoF) around a conical frustum. The paper's
 # reference 1/2 k n_b (s2 - s1)^2 (the band stretched to the regular n_b-gon around the top
-# rim, x*_max) is certified achievable, so it is an **upper bound**: a tilted band passes
-# the rim with less stretch, and certified escape energies below it are correct (relative
-# errors can be negative; see `sfx/scenarios/band.py`). The paper's figure shows the error
-# growing with n_b (the curse of dimensionality); its values are not printed in the text
-# ("figure only" below). Context measured while building sfx (not a result of this
-# notebook): in 60 s plain BIT* found no path for n_b = 6..9, while sfx's recommended
-# configuration (certified stretch-and-lift seed + bottleneck refinement,
-# `estimator.seed_path=true estimator.refine=0.5`) reached 0.02-5 % of the reference.
-# Both are run here, side by side.
+# rim, x*_max) is certified achievable, so it is an **upper bound** and not the escape
+# energy: a band tilted by some 20 degrees passes the rim with its high side first and
+# needs less stretch (`sfx.scenarios.band.rolloff_paths`, the scripted roll-off among the
+# seed paths). The paper's figure shows the error against its reference growing with n_b
+# (the curse of dimensionality); its values are not printed in the text.
+#
+# Drawn as separate series: the paper's method (plain BIT*), sfx's tuned default
+# (`conf/tuned/band_optimal.yaml`, spelled out in the caption), the **best-known** value
+# per n_b (`data/best_known/`: long searches of every configuration and the scripted
+# escapes, the lowest certified value kept) and the paper's reference. Budgets are
+# iteration budgets (deterministic), with a wall-clock safety net.
 
 # %% tags=["parameters"]
 profile = "quick"
@@ -35,40 +37,62 @@ n_jobs = 2
 progress = True
 
 # %%
+import time
 from pathlib import Path
 
 from sfx.config import compose
 from sfx.reports import write_json, write_table
+from sfx.studies import best_known as bk
 from sfx.studies import quantitative as q
 
+t0 = time.perf_counter()
 prof = compose([f"profile={profile}"]).profile
 out = Path(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 seeds = list(range(prof.band_seeds))
-caption = (f"band, n_b = 3..9, {prof.band_time_s:g} s per run, seeds {seeds} "
-           f"({len(seeds)} run(s) per n_b and configuration); paper: BIT*, budget not "
-           "stated for this figure (300 s in the paper profile)")
+configs = (q.BITSTAR, q.sfx_configuration("band"))
+budget = (f"{prof.band_iterations} iterations per run (safety net {prof.band_time_s:g} s)"
+          if prof.band_iterations else f"{prof.band_time_s:g} s per run")
+caption = (f"band, n_b = 3..9, {budget}, seeds {seeds} ({len(seeds)} run(s) per n_b and "
+           f"configuration); {configs[1][0]}; paper: BIT*, budget not stated for this figure")
 print(caption)
 
 # %%
-df, _ = q.run_grid("band", range(7), q.BAND_CONFIGS, prof.band_time_s, seeds, store=store,
-                   n_jobs=n_jobs, progress=progress)
+df, _ = q.run_grid("band", range(7), configs, prof.band_time_s, seeds, store=store,
+                   n_jobs=n_jobs, progress=progress, iterations=prof.band_iterations)
 df.to_csv(out / "runs.csv", index=False)
-table = q.band_table(df)
-write_table(table, out / "fig-quan-iv", caption=caption + ". Escape energy (J): mean over "
-            "runs with a certified path; error against the paper's reference (an upper "
-            "bound); found = runs with a certified path.")
+best = bk.load_table("band")
+table = q.band_table(df, best)
+write_table(table, out / "fig-quan-iv", caption=caption + ". Escape energy (J): median and "
+            "std over runs with a certified path; best_known: data/best_known (how: "
+            "best_known_by); *_vs_best_pct against it, *_vs_reference_pct against the "
+            "paper's reference (an upper bound, so negative errors are correct); found = "
+            "runs with a certified path.")
 table
 
 # %%
 from sfx import plots
 
-ax = plots.band_curve(q.per_frame(df), caption=caption.split(";")[0])
+pf = q.per_frame(df)
+b = best.assign(n_b=[int(lbl[1:]) for lbl in best["label"]], value=best["best_known_J"])
+ax = plots.band_curve(pf, caption=caption.split(";")[0], best_known=b[["n_b", "value"]])
 ax.figure.savefig(out / "fig-quan-iv.png", dpi=150, bbox_inches="tight")
 
 # %%
-summary = {"profile": profile, "time_s": prof.band_time_s, "seeds": seeds,
+versus = q.versus_best_known(pf, best)
+sfx_rows = versus[versus["method"] == configs[1][0]]
+summary = {"profile": profile, "time_s": prof.band_time_s, "iterations": prof.band_iterations,
+           "seeds": seeds, "configs": [list(c[:3]) + [list(c[3])] for c in configs],
            "table": table.to_dict(orient="records"), "n_rows": len(table),
-           "min_escape_energy": float(df["escape_energy"].min())}
+           "min_escape_energy": float(df["escape_energy"].min()),
+           "found": {m: f"{int(d['found'].sum())}/{int(d['runs'].sum())}"
+                     for m, d in pf.groupby("method", sort=False)},
+           "over_budget": int(pf["over_budget"].sum()),
+           "sfx_error_pct": dict(zip(sfx_rows["label"], sfx_rows["error_pct"], strict=True)),
+           "sfx_std_over_mean_pct": dict(zip(sfx_rows["label"], sfx_rows["std_over_mean_pct"],
+                                             strict=True)),
+           "sfx_within_5pct": int(sfx_rows["within_5pct"].sum()),
+           "best_below_reference": int((best["best_known_J"] < best["reference_J"]).sum()),
+           "wall_time_s": time.perf_counter() - t0}
 write_json(summary, out / "summary.json")
-table[["n_b", "reference", "bitstar_error_pct", "sfx_error_pct"]]
+table[["n_b", "reference", "best_known", "best_known_by"]]

@@ -17,15 +17,22 @@
 #
 # Escape energy over the frames of the mask strap hooked behind an ear (44 frames, 18 DoF,
 # elastic energy) and of a fish scooped by a shovel (70 frames, 15 DoF, gravity and
-# elastic), mean and std over runs, with four key frames A-D. The paper ran 5-12 runs of
-# 5 minutes of BIT* per frame; the budget here is the profile's (captions). Neither
-# scenario has an exact reference: the mask's frames carry a certified scripted-removal
-# upper bound (`removal_bound`, J), drawn as the dashed line; the fish has none. The
-# paper's curves are figures only (no values in its text). The runs use sfx's recommended
-# configuration (BIT* from the certified seed path, half the budget refining the
-# bottleneck: `estimator.seed_path=true estimator.refine=0.5`): at seconds-scale budgets
-# plain BIT* (the paper's method) often finds no path on the last fish frames. The fish
-# runs use the seed without the refinement (`sfx.refine` does not handle chains yet).
+# elastic), with four key frames A-D. The runs use sfx's tuned default for each scenario
+# (`conf/tuned/`, spelled out in the captions): BIT* from the best certified seed path
+# (the scenario's scripted escapes among them: the strap pulled off the ear, the fish
+# lifted by the least height that clears its way and slid off), most of the budget
+# lowering the path's bottleneck. Budgets are iteration budgets (deterministic: the same
+# commit gives the same numbers under any load), with a wall-clock safety net.
+#
+# Beside sfx's curve, as separate series: the **best-known** value of every plotted frame
+# (`data/best_known/`: long searches of every configuration and the scripted escapes,
+# the lowest certified value kept with its path) and, for the mask, the frames' scripted
+# **removal bound** (certified). Every value is a certified upper bound (Eq. 4). The
+# paper ran 5-12 runs of 5 minutes of BIT* per frame; its curves are figures only.
+#
+# The fish's first frames (0-12) escape at 0 J: lying on the table across the shovel's
+# mouth, nothing stops the fish sliding along its spine off the table's edge (there is no
+# friction in the quasi-static model), and the scripted slide certifies C = 0.
 
 # %% tags=["parameters"]
 profile = "quick"
@@ -35,13 +42,16 @@ n_jobs = 2
 progress = True
 
 # %%
+import time
 from pathlib import Path
 
 from sfx.config import compose
 from sfx.reports import write_json, write_table
+from sfx.studies import best_known as bk
 from sfx.studies import qualitative as ql
 from sfx.studies import quantitative as q
 
+t0 = time.perf_counter()
 prof = compose([f"profile={profile}"]).profile
 out = Path(out_dir)
 out.mkdir(parents=True, exist_ok=True)
@@ -49,10 +59,11 @@ seeds = list(range(prof.qual_seeds))
 info = {s: ql.frame_info(s) for s in ("mask", "fish")}
 keys = {s: ql.key_frames(s) for s in info}
 frames = {s: ql.frames_to_run(len(info[s]), prof.qual_frame_step, keys[s]) for s in info}
-configs = {"mask": q.BITSTAR_SFX, "fish": q.BITSTAR_SFX}
+configs = {s: q.sfx_configuration(s) for s in info}
+budget = (f"{prof.qual_iterations} iterations per run (safety net {prof.qual_time_s:g} s)"
+          if prof.qual_iterations else f"{prof.qual_time_s:g} s per run")
 captions = {s: (f"{s}, {len(frames[s])} of {len(info[s])} frames (every "
-                f"{prof.qual_frame_step}th and A-D), {configs[s][0]}, "
-                f"{prof.qual_time_s:g} s per run, "
+                f"{prof.qual_frame_step}th and A-D), {configs[s][0]}, {budget}, "
                 f"seeds {seeds} ({len(seeds)} run(s) per frame)") for s in info}
 print(captions, keys)
 
@@ -60,13 +71,21 @@ print(captions, keys)
 runs = {}
 for s in info:
     runs[s], _ = q.run_grid(s, frames[s], [configs[s]], prof.qual_time_s, seeds,
-                            store=store, n_jobs=n_jobs, progress=progress)
+                            store=store, n_jobs=n_jobs, progress=progress,
+                            iterations=prof.qual_iterations)
     runs[s].to_csv(out / f"{s}_runs.csv", index=False)
 per = {s: q.per_frame(runs[s]) for s in info}
+best = {s: bk.load_table(s) for s in info}
+versus = {s: q.versus_best_known(per[s], best[s]) for s in info}
 for s in info:
-    write_table(per[s], out / f"fig-qual-{s}", caption=captions[s] + ". Mean and std over "
-                "runs with a certified path (J).")
-per["mask"].head()
+    write_table(versus[s][["method", "frame", "label", "median", "mean", "std", "found", "runs",
+                           "over_budget", "best_known", "error_pct", "std_over_mean_pct",
+                           "within_5pct", "e_start"]], out / f"fig-qual-{s}",
+                caption=captions[s] + ". Median, mean and std over runs with a certified "
+                "path (J); best_known: data/best_known; error_pct = 100 (median - best "
+                "known) / best known (none where the best known is 0 J: within_5pct then "
+                "means within 1 mJ); over_budget: runs past their safety net.")
+versus["mask"].head()
 
 # %%
 pictures = {s: ql.render_key_frames(s, keys[s], out) for s in info}
@@ -75,23 +94,41 @@ pictures
 # %%
 from sfx import plots
 
-mask_ref = info["mask"].rename(columns={"removal_bound": "reference"})
-for s, refs, lbl in (("mask", mask_ref, "removal upper bound"), ("fish", None, "")):
+series = {}
+for s in info:
+    b = best[s].rename(columns={"best_known_J": "value"})
+    series[s] = {"best known (data/best_known)": b[["frame", "value"]]}
+removal = info["mask"][["frame", "removal_bound"]].rename(columns={"removal_bound": "value"})
+series["mask"]["scripted removal bound (certified)"] = removal[
+    removal["frame"].isin(frames["mask"])]
+for s in info:
     fig = plots.key_frames_figure(
-        lambda ax, s=s, refs=refs, lbl=lbl: plots.frames_curve(
-            per[s], refs, keys[s], ax=ax, ref_label=lbl), pictures[s], title=captions[s])
+        lambda ax, s=s: plots.deformable_curve(per[s], series[s], keys[s], ax=ax),
+        pictures[s], title=captions[s])
     fig.savefig(out / f"fig-qual-{s}.png", dpi=130, bbox_inches="tight")
 
 # %%
-summary = {"profile": profile, "time_s": prof.qual_time_s, "seeds": seeds,
-           "frames": frames, "keys": keys}
+summary = {"profile": profile, "time_s": prof.qual_time_s, "iterations": prof.qual_iterations,
+           "seeds": seeds, "frames": frames, "keys": keys,
+           "configs": {s: list(configs[s][:3]) + [list(configs[s][3])] for s in info}}
 for s in info:
-    p = per[s].set_index("frame")
-    summary[s] = {"n_frames": len(info[s]), "runs": len(runs[s]),
-                  "found_fraction": float((p["found"] / p["runs"]).mean()),
-                  "key_mean": {k: float(p.loc[i, "mean"]) for k, i in keys[s].items()}}
+    v = versus[s].set_index("frame")
+    k = v.loc[list(keys[s].values())]
+    summary[s] = {
+        "n_frames": len(info[s]), "runs": len(runs[s]),
+        "found": int(v["found"].sum()), "found_fraction": float(v["found"].sum() / v["runs"].sum()),
+        "frames_without_path": [int(f) for f in v.index[v["found"] == 0]],
+        "over_budget": int(v["over_budget"].sum()),
+        "key_median": {lbl: float(v.loc[i, "median"]) for lbl, i in keys[s].items()},
+        "key_best_known": {lbl: float(v.loc[i, "best_known"]) for lbl, i in keys[s].items()},
+        "key_error_pct": {lbl: float(v.loc[i, "error_pct"]) for lbl, i in keys[s].items()},
+        "key_std_over_mean_pct": {lbl: float(v.loc[i, "std_over_mean_pct"])
+                                  for lbl, i in keys[s].items()},
+        "key_within_5pct": int(k["within_5pct"].sum()),
+    }
 m = runs["mask"].merge(info["mask"][["frame", "removal_bound"]], on="frame")
 summary["mask"]["fraction_at_or_below_removal_bound"] = float(
     (m["escape_energy"] <= m["removal_bound"] + 1e-9).mean())
+summary["wall_time_s"] = time.perf_counter() - t0
 write_json(summary, out / "summary.json")
 {s: summary[s] for s in info}

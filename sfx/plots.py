@@ -136,19 +136,87 @@ def convergence_band(stats: pd.DataFrame, reference: float | None = None,
     return ax
 
 
-def band_curve(pf: pd.DataFrame, ax: Axes | None = None, caption: str = "") -> Axes:
-    """Escape energy vs number of band points (mean, std over runs) and the reference."""
-    ax = ax or plt.subplots(figsize=(4.5, 3.2))[1]
-    n_b = np.array([int(s[1:]) for s in pf["label"]])
-    pf = pf.assign(n_b=n_b)
+def _spread(d: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Mean - std and mean + std, never below 0 J (escape energies are >= 0)."""
+    lo = np.maximum(d["mean"].to_numpy(float) - d["std"].to_numpy(float), 0.0)
+    return lo, d["mean"].to_numpy(float) + d["std"].to_numpy(float)
+
+
+def _method_label(method: str, d: pd.DataFrame) -> str:
+    missing = int((d["found"] == 0).sum())
+    label = f"{method}: mean, std ({int(d['found'].sum())}/{int(d['runs'].sum())} runs found a path"
+    return label + (f"; {missing} frame(s) with none, x)" if missing else ")")
+
+
+def deformable_curve(pf: pd.DataFrame, series: dict[str, pd.DataFrame] | None = None,
+                     keys: dict[str, int] | None = None, ax: Axes | None = None,
+                     ylabel: str = "escape energy (J)", caption: str = "") -> Axes:
+    """Figure ``fig-qual``'s curve: per method (``pf`` of
+    :func:`sfx.studies.quantitative.per_frame`) the mean over runs with a certified path
+    and its std band (clipped at 0 J), frames where no run found one marked x on the
+    axis and counted in the legend; ``series`` (label -> frame, value) drawn as their own
+    labelled lines (the best-known values, the mask's scripted removal bound); the key
+    frames as dotted lines."""
+    ax = ax or plt.subplots(figsize=(6, 3.5))[1]
+    styles = [dict(color="k", marker="s", ms=3.5, lw=0.9, ls="-"),
+              dict(color="tab:red", marker="", lw=1.0, ls="--"),
+              dict(color="tab:green", marker="", lw=1.0, ls="-.")]
+    for (label, d), style in zip((series or {}).items(), styles, strict=False):
+        d = d.sort_values("frame")
+        finite = np.isfinite(d["value"].to_numpy(float))
+        ax.plot(d["frame"][finite], d["value"][finite], label=label, zorder=3, **style)
     for method, d in pf.groupby("method", sort=False):
-        ax.errorbar(d["n_b"], d["mean"], yerr=d["std"], fmt="o-", capsize=3, label=method)
+        d = d.sort_values("frame")
+        ok = d["found"] > 0
+        line, = ax.plot(d["frame"][ok], d["mean"][ok], "o-", ms=3, lw=1.2,
+                        label=_method_label(method, d))
+        lo, hi = _spread(d[ok])
+        ax.fill_between(d["frame"][ok], lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+        if (~ok).any():
+            ax.plot(d["frame"][~ok], np.zeros(int((~ok).sum())), "x", ms=7, mew=1.5,
+                    color=line.get_color(), clip_on=False, zorder=4)
+    for label, i in (keys or {}).items():
+        ax.axvline(i, color="gray", lw=0.7, ls=":")
+        ax.annotate(label, (i, 1.0), xycoords=("data", "axes fraction"), ha="center",
+                    va="bottom", fontsize=8)
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("frame")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=6.5)
+    ax.grid(alpha=0.3)
+    if caption:
+        ax.set_title(_wrap(caption, 110), fontsize=8, pad=14)
+    return ax
+
+
+def band_curve(pf: pd.DataFrame, ax: Axes | None = None, caption: str = "",
+               best_known: pd.DataFrame | None = None) -> Axes:
+    """Escape energy vs number of band points: per method the mean and std over runs
+    (bars clipped at 0 J; n_b where no run found a path marked x and counted in the
+    legend), the best-known values (``best_known``: n_b, value) and the paper's reference
+    (an upper bound), each its own labelled series."""
+    ax = ax or plt.subplots(figsize=(4.8, 3.4))[1]
+    pf = pf.assign(n_b=np.array([int(s[1:]) for s in pf["label"]]))
+    floor = None
+    for method, d in pf.groupby("method", sort=False):
+        ok = d["found"] > 0
+        lo, _ = _spread(d[ok])
+        yerr = np.stack([d["mean"][ok] - lo, d["std"][ok]])
+        bars = ax.errorbar(d["n_b"][ok], d["mean"][ok], yerr=yerr, fmt="o-", ms=4, capsize=3,
+                           label=_method_label(method, d))
+        if (~ok).any():
+            floor = floor or float(np.nanmin(pf["reference"])) * 0.5
+            ax.plot(d["n_b"][~ok], np.full(int((~ok).sum()), floor), "x", ms=7, mew=1.5,
+                    color=bars.lines[0].get_color())
+    if best_known is not None:
+        ax.plot(best_known["n_b"], best_known["value"], "ks", ms=4, lw=0.9, ls="-",
+                label="best known (long searches, scripted roll-off)", zorder=3)
     ref = pf.drop_duplicates("n_b")
-    ax.plot(ref["n_b"], ref["reference"], "g--", label="paper's reference (upper bound)")
+    ax.plot(ref["n_b"], ref["reference"], "g--", label="paper's reference (an upper bound)")
     ax.set_xlabel("number of control points $n_b$")
     ax.set_ylabel("escape energy (J)")
     ax.set_yscale("log")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6.5)
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption), fontsize=8)

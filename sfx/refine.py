@@ -199,8 +199,8 @@ def refine_bottleneck(
             break
         ev, emv = np.asarray(e), np.asarray(em)
         bottleneck = float(max(ev.max(), emv.max()))
-        if bottleneck - problem.e_start <= 0.0:
-            break  # C(sigma) = 0 cannot be lowered
+        if bottleneck - problem.e_start <= 1e-12:
+            break  # C(sigma) = 0 (up to rounding) cannot be lowered
         tol = PLATEAU * (bottleneck - problem.e_start)
         top = set(np.flatnonzero(ev[1:-1] >= bottleneck - tol) + 1)
         for j in np.flatnonzero(emv >= bottleneck - tol):

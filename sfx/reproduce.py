@@ -104,14 +104,26 @@ def _hook_section(reports: Path, wall: float) -> str:
     ])
 
 
+def _budget(s: dict) -> str:
+    its = s.get("iterations")
+    return (f"{its} iterations per run (safety net {s['time_s']} s)" if its
+            else f"{s['time_s']} s per run")
+
+
 def _band_section(reports: Path, wall: float) -> str:
     d = reports / "band"
     s = json.loads((d / "summary.json").read_text())
+    errors = ", ".join(f"{k} {v:+.1f} %" for k, v in s.get("sfx_error_pct", {}).items())
+    spread = ", ".join(f"{k} {v:.1f} %" for k, v in s.get("sfx_std_over_mean_pct", {}).items())
     return "\n".join([
-        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; "
-        f"{_compute(d / 'runs.csv')}; notebook wall time this time {wall:.0f} s. The "
-        "reference is the paper's (an upper bound: errors can be negative); the paper's "
-        "errors are in its figure only.", "",
+        f"Profile `{s['profile']}`: {_budget(s)}, seeds {s['seeds']}; "
+        f"{_compute(d / 'runs.csv')}; notebook wall time this time {wall:.0f} s. Runs with "
+        f"a certified path: {', '.join(f'{m} {v}' for m, v in s.get('found', {}).items())}; "
+        f"runs over their budget: {s.get('over_budget', 0)}. sfx's median against the "
+        f"best-known value (data/best_known): {errors}; seed spread (std / mean): {spread}."
+        " The paper's reference is an upper bound (the best-known value is below it at "
+        f"{s.get('best_below_reference', '-')} of 7 n_b); the paper's errors are in its "
+        "figure only.", "",
         "### Figure fig-quan (iv), as a table", "", _md(d / "fig-quan-iv.md"),
         *_figure("band", "fig-quan-iv"), "Executed notebook: [band.ipynb](band.ipynb)",
     ])
@@ -120,19 +132,27 @@ def _band_section(reports: Path, wall: float) -> str:
 def _qual_section(reports: Path, wall: float) -> str:
     d = reports / "qualitative"
     s = json.loads((d / "summary.json").read_text())
-    return "\n".join([
-        f"Profile `{s['profile']}`: {s['time_s']} s per run, seeds {s['seeds']}; "
+    lines = [
+        f"Profile `{s['profile']}`: {_budget(s)}, seeds {s['seeds']}; "
         f"mask: {_compute(d / 'mask_runs.csv')}; fish: {_compute(d / 'fish_runs.csv')}; "
         f"notebook wall time this time {wall:.0f} s. Key frames: {s['keys']}. The paper: "
-        "5-12 runs of 300 s per frame; its curves are figures only.", "",
-        f"Mask: runs at or below the certified removal bound: "
-        f"{100 * s['mask']['fraction_at_or_below_removal_bound']:.0f} %; fraction of runs "
-        f"with a path: mask {100 * s['mask']['found_fraction']:.0f} %, fish "
-        f"{100 * s['fish']['found_fraction']:.0f} %.", "",
-        *_figure("qualitative", "fig-qual-mask"), *_figure("qualitative", "fig-qual-fish"),
-        "Tables: [mask](qualitative/fig-qual-mask.md), [fish](qualitative/fig-qual-fish.md)."
-        " Executed notebook: [qualitative.ipynb](qualitative.ipynb)",
-    ])
+        "5-12 runs of 300 s per frame; its curves are figures only.", ""]
+    for name in ("mask", "fish"):
+        m = s[name]
+        err = ", ".join(f"{k} {v:+.1f} %" if v == v else f"{k} (best known 0 J: "
+                        f"{m['key_median'][k]:.3g} J)" for k, v in m["key_error_pct"].items())
+        cv = ", ".join(f"{k} {v:.1f} %" if v == v else f"{k} -"
+                       for k, v in m["key_std_over_mean_pct"].items())
+        lines.append(f"{name}: runs with a certified path {m['found']}/{m['runs']} (frames "
+                     f"without one: {m['frames_without_path'] or 'none'}); over budget: "
+                     f"{m['over_budget']}; key frames' median against the best-known value: "
+                     f"{err}; seed spread (std / mean): {cv}.")
+    lines += ["", f"Mask: runs at or below the certified removal bound: "
+              f"{100 * s['mask']['fraction_at_or_below_removal_bound']:.0f} %.", "",
+              *_figure("qualitative", "fig-qual-mask"), *_figure("qualitative", "fig-qual-fish"),
+              "Tables: [mask](qualitative/fig-qual-mask.md), [fish](qualitative/fig-qual-fish.md)."
+              " Executed notebook: [qualitative.ipynb](qualitative.ipynb)"]
+    return "\n".join(lines)
 
 
 def _phys_section(reports: Path, wall: float) -> str:

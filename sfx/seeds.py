@@ -39,10 +39,13 @@ import numpy as np
 from sfx.objects.band import SCALES
 from sfx.problem import Certificate, EscapeProblem
 
-__all__ = ["SCALES", "SeedOutcome", "SeedSearch", "best_seed", "candidates", "evaluate",
+__all__ = ["SCALES", "ZERO_J", "SeedOutcome", "SeedSearch", "best_seed", "candidates", "evaluate",
            "named_candidates", "slide_escapes"]
 
 log = logging.getLogger(__name__)
+
+ZERO_J = 1e-12
+"""A certified cost at most this (J) is 0 up to rounding: nothing can be lower."""
 
 
 def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> list[np.ndarray]:
@@ -107,8 +110,8 @@ class SeedSearch:
 def evaluate(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> SeedSearch:
     """Certify every candidate (Eq. 4, dense); keep the lowest. Deterministic for a seed.
 
-    A zero-cost path cannot be beaten (C(sigma) >= 0 for every path): the search stops
-    there.
+    A zero-cost path (at most :data:`ZERO_J`, rounding) cannot be beaten (C(sigma) >= 0
+    for every path): the search stops there.
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -123,7 +126,7 @@ def evaluate(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> SeedSea
         outcomes.append(SeedOutcome(name, cert.cost if cert.valid else math.inf, cert.failure))
         if cert.valid and cert.cost < best_cost:
             best, best_name, best_cost, best_cert = path, name, cert.cost, cert
-            if best_cost <= 0.0:
+            if best_cost <= ZERO_J:
                 break
     log.debug("%s: seeds %s", problem.name,
               "; ".join(f"{o.name}: {o.cost:.4g} {o.note}" for o in outcomes))

@@ -184,6 +184,19 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
                 "plain BIT* from its anytime trace. ![dof](dof.png)"),
+        "converge_summary": ("Deformable frames: time to within 5 % of the best-known value",
+                             f"{s.converge_time:g} s per run, seeds 0..{s.converge_seeds - 1}, "
+                             "plain settings (no tuned defaults), on the key frames of the "
+                             "mask, the fish and the band; the reference is each frame's "
+                             "best-known value (`data/best_known/`; within 1 mJ where it is "
+                             "0 J). Per scenario and configuration: key frames every seed "
+                             "reached, the median over key frames of the median time, the "
+                             "worst time of any seed and frame (inf: some run never got "
+                             "there) and the median final value over the best-known one. The "
+                             "fastest configuration per scenario (most frames reached, then "
+                             "the lowest worst time) is its tuned default (`conf/tuned/`)."),
+        "converge": ("Deformable key frames, per frame", "The rows behind the table above "
+                     "(median and worst over seeds of the time to within 5 %)."),
     }
     measured = measured or {}
     for key, (title, cap) in titles.items():
@@ -236,6 +249,8 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_hook(s)
     if only & {"band", "dof"}:
         cases += S.cases_band(s)
+    if "converge" in only:
+        cases += S.cases_converge(s)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -250,6 +265,9 @@ def main(argv: list[str] | None = None) -> None:
     if "dof" in only:
         tabs["dof"] = S.table_dof(rows, s)
         S.plot_dof(tabs["dof"], s, out / "dof.png")
+    if "converge" in only:
+        tabs["converge"] = S.table_converge(rows, s)
+        tabs["converge_summary"] = S.converge_summary(tabs["converge"])
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

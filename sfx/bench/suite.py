@@ -3,8 +3,10 @@
 Sections (``--only``): ``throughput`` (validity checks per second through OMPL),
 ``ablation`` (what each speed lever gives, as ratios against a baseline measured in the
 same run), ``2d`` (time to 2 % and C-bar on the ellipse benchmark), ``hook`` (frame B at
-10/30/60 s), ``band`` (n_b = 3..9 at 60 s) and ``dof`` (time to a fixed error against
-degrees of freedom). Every run is fresh: nothing is read from a result store.
+10/30/60 s), ``band`` (n_b = 3..9 at 60 s), ``dof`` (time to a fixed error against
+degrees of freedom) and ``converge`` (the deformable key frames: time to within 5 % of
+the best-known value, per configuration; the measurement behind their tuned defaults).
+Every run is fresh: nothing is read from a result store.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from sfx.bench.cases import PLAIN, Partial, bound_at, case, run_cases, time_to
 from sfx.config import compose
 from sfx.scenarios import load_scene
 
-SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof")
+SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "converge")
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,12 @@ class Suite:
     ablation_iterations: int = 4000
     parallel_runs: int = 4
     dof_error: float = 0.20
+    converge_seeds: int = 3
+    converge_time: float = 20.0
+    converge_frames: tuple[tuple[str, tuple[str, ...]], ...] = (
+        ("mask", ("A", "B", "C", "D")), ("fish", ("A", "B", "C", "D")),
+        ("band", ("n3", "n4", "n5", "n6", "n7", "n8", "n9")))
+    converge_tolerance: float = 0.05
 
 
 SUITES = {
@@ -51,7 +59,9 @@ SUITES = {
     "smoke": Suite(name="smoke", seeds_2d=2, time_2d=1.0, random_instances=1, hook_seeds=1,
                    hook_budgets=(2.0,), band_seeds=1, band_time=3.0, band_sizes=(3, 4),
                    dof_budgets=(1.0,), throughput_states=300, throughput_min_s=0.1,
-                   ablation_iterations=300, parallel_runs=2),
+                   ablation_iterations=300, parallel_runs=2, converge_seeds=1,
+                   converge_time=2.0, converge_frames=(("mask", ("D",)), ("fish", ("B",)),
+                                                       ("band", ("n3",)))),
 }
 
 TARGETS = {
@@ -256,6 +266,89 @@ def cases_band(s: Suite) -> list[dict]:
                             ["scenario=band", f"frame=n{n}", f"budget.time_s={t}", "seed=0"],
                             n_b=n))
     return out
+
+
+SEED_REFINE = ("estimator.seed_path=true",)
+CONVERGE_CONFIGS = (
+    ("BIT* + seed + refine 0.5", ["estimator=optimal", "planner=bitstar", *SEED_REFINE,
+                                  "estimator.refine=0.5"]),
+    ("BIT* + seed + refine 0.9", ["estimator=optimal", "planner=bitstar", *SEED_REFINE,
+                                  "estimator.refine=0.9"]),
+    ("BIT* (100/batch) + seed + refine 0.9", ["estimator=optimal", "planner=bitstar",
+                                              "planner.samples_per_batch=100", *SEED_REFINE,
+                                              "estimator.refine=0.9"]),
+    ("RRT* + seed + refine 0.9", ["estimator=optimal", "planner=rrtstar", *SEED_REFINE,
+                                  "estimator.refine=0.9"]),
+    ("binary (RRT-Connect)", ["estimator=binary", "estimator.planner=rrtconnect"]),
+    ("BIT* plain", ["estimator=optimal", "planner=bitstar"]),
+)
+"""The configurations the ``converge`` section compares (plain settings otherwise: the
+scenario-tuned defaults are left out so that each row is what it says)."""
+
+
+def converge_configs() -> tuple[tuple[str, list[str]], ...]:
+    """:data:`CONVERGE_CONFIGS` and, where this checkout has it, the compiled roadmap."""
+    from sfx.config import conf_dir
+
+    extra = ()
+    if (Path(conf_dir()) / "estimator" / "roadmap.yaml").exists():
+        extra = (("roadmap", ["estimator=roadmap"]),
+                 ("roadmap + seed + refine 0.5", ["estimator=roadmap", *SEED_REFINE,
+                                                  "estimator.refine=0.5"]))
+    return CONVERGE_CONFIGS + extra
+
+
+def cases_converge(s: Suite) -> list[dict]:
+    """Every configuration on the key frames of the mask, the fish and the band, against
+    the frame's best-known value (``data/best_known``)."""
+    from sfx.studies.best_known import load_table
+
+    best = load_table()
+    out = []
+    for scenario, labels in s.converge_frames:
+        rows = best[best["scenario"] == scenario].set_index("label")
+        for label in labels:
+            ref = float(rows.loc[label, "best_known_J"])
+            dof = int(rows.loc[label, "dof"])
+            for name, o in converge_configs():
+                for seed in range(s.converge_seeds):
+                    out.append(case("converge", name, [
+                        *PLAIN, f"scenario={scenario}", f"frame={label}", *o,
+                        f"budget.time_s={s.converge_time}", "budget.trace_interval_s=0.02",
+                        f"seed={seed}"], reference=ref, dof=dof, key_frame=label))
+    return out
+
+
+def table_converge(rows: list[dict], s: Suite) -> pd.DataFrame:
+    """Time until the certified bound is within ``converge_tolerance`` of the best-known
+    value (or within 1 mJ of a best of 0 J), median and worst over seeds, per scenario,
+    key frame and configuration; inf: not within the run's budget."""
+    df = pd.DataFrame([r for r in rows if r["section"] == "converge"])
+    df["target"] = np.maximum((1 + s.converge_tolerance) * df["reference"],
+                              df["reference"] + 1e-3 * (df["reference"] <= 0))
+    df["t_within"] = [time_to(r, r["target"]) for r in df.to_dict("records")]
+    df["ratio"] = df["escape_energy"] / df["reference"].where(df["reference"] > 0)
+    g = df.groupby(["scenario", "key_frame", "name"], sort=False)
+    t = g.agg(dof=("dof", "first"), best_known_J=("reference", "first"),
+              runs=("t_within", "size"), t_median_s=("t_within", "median"),
+              t_worst_s=("t_within", "max"), final_median_J=("escape_energy", "median"),
+              final_over_best=("ratio", "median"),
+              certified=("certified", "all")).reset_index()
+    return t
+
+
+def converge_summary(t: pd.DataFrame) -> pd.DataFrame:
+    """Per scenario and configuration: over the key frames, the median of the frames'
+    median times and the worst time (inf if some frame was never reached), and how many
+    key frames every seed reached; the fastest configuration first."""
+    g = t.groupby(["scenario", "name"], sort=False)
+    out = g.agg(key_frames=("key_frame", "size"), dof=("dof", "max"),
+                reached=("t_worst_s", lambda v: int(np.isfinite(v).sum())),
+                t_median_s=("t_median_s", "median"), t_worst_s=("t_worst_s", "max"),
+                final_over_best=("final_over_best", "median")).reset_index()
+    out = out.sort_values(["scenario", "reached", "t_worst_s", "t_median_s"],
+                          ascending=[True, False, True, True])
+    return out.reset_index(drop=True)
 
 
 # ----------------------------------------------------------------------------- tables

@@ -12,6 +12,7 @@ from sfx.estimators.base import Budget, certified_result, configured, register
 from sfx.planning import Counters, PlannerSettings, planner_spec
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
+from sfx.seeds import ZERO_J, evaluate
 
 __all__ = ["OptimalEstimator", "optimal"]
 
@@ -30,7 +31,7 @@ class OptimalEstimator:
     seed_path : start the planner from the best certified seed path of
         :func:`sfx.seeds.evaluate` (lift / stretch-and-lift motions and the scenario's
         scripted escapes), if one is valid. Its search is part of ``budget.time_s``
-        (which covers the whole run); a seed of cost 0 ends the run (nothing is lower).
+        (which covers the whole run); a seed of cost 0 (up to rounding, ``ZERO_J``) ends the run.
     """
 
     name: str = "optimal"
@@ -92,13 +93,11 @@ def optimal(
         iterations = max(1, iterations - refine_its)
     found = None
     if seed_path:
-        from sfx.seeds import evaluate
-
         found = evaluate(problem, seed=seed)
     initial = None if found is None else found.path
     note = "" if found is None else found.note
     t_seed = time.perf_counter() - t_start
-    if found is not None and found.path is not None and found.cost <= 0.0 and gamma == 0.0:
+    if found is not None and found.path is not None and found.cost <= ZERO_J and gamma == 0.0:
         trace = [(t_seed, 0, 0.0)]
         result = certified_result(
             problem, found.path, estimator="optimal", planner=planner, seed=seed,

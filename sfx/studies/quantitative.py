@@ -10,6 +10,7 @@ bottleneck refinement (``estimator.seed_path=true estimator.refine=0.5``).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -47,11 +48,13 @@ NOT_BOUND = "not available in the OMPL Python bindings"
 def run_grid(
     scenario: str, frames: Sequence[int], configs: Sequence[Configuration], time_s: float,
     seeds: Sequence[int], *, store: str = "results", n_jobs: int = 2, progress: bool = True,
+    iterations: int | None = None,
 ) -> tuple[pd.DataFrame, dict[str, list[EscapeResult]]]:
     """Every (configuration, frame, seed): the tidy rows (with ``method``) and the results
-    by ``"<method>@<frame>"`` (for anytime traces)."""
+    by ``"<method>@<frame>"`` (for anytime traces). With ``iterations`` every run has that
+    iteration budget (deterministic) and ``time_s`` is its safety net."""
     keys = [(c, f, s) for c in configs for f in frames for s in seeds]
-    res = run_many([overrides(scenario, f, c[1], c[2], time_s, s, store, c[3])
+    res = run_many([overrides(scenario, f, c[1], c[2], time_s, s, store, c[3], iterations)
                     for c, f, s in keys], n_jobs=n_jobs, progress=progress, desc=scenario)
     rows, groups = [], {}
     for (c, f, _), r in zip(keys, res, strict=True):
@@ -82,12 +85,71 @@ def per_frame(df: pd.DataFrame, value: str = "escape_energy") -> pd.DataFrame:
     """Per method and frame: mean and std over the runs that found a certified path."""
     d = df.assign(_v=df[value].where(np.isfinite(df[value])))
     g = d.groupby(["method", "frame", "label"], sort=False)
-    out = g.agg(mean=("_v", "mean"), std=("_v", "std"), found=("_v", "count"),
-                runs=("seed", "count"), reference=("reference", "first"),
-                e_start=("e_start", "first")).reset_index()
+    agg = dict(mean=("_v", "mean"), median=("_v", "median"), std=("_v", "std"),
+               found=("_v", "count"), runs=("seed", "count"), reference=("reference", "first"),
+               e_start=("e_start", "first"))
+    if "over_budget" in d:
+        agg["over_budget"] = ("over_budget", "sum")
+    out = g.agg(**agg).reset_index()
     out["std"] = out["std"].fillna(0.0)
     out["rel_error_pct"] = 100 * (out["mean"] - out["reference"]) / out["reference"]
     return out
+
+
+def tuned_overrides(scenario: str, estimator: str = "optimal") -> tuple[str, ...]:
+    """sfx's tuned default of a scenario (``conf/tuned/<scenario>_<estimator>.yaml`` and
+    ``conf/tuned_planner/<scenario>_<planner>.yaml``) spelled out as overrides, so that a
+    study states the configuration it runs (the studies leave the tuned groups out)."""
+    from pathlib import Path
+
+    import yaml
+
+    from sfx.config import conf_dir
+
+    out: list[str] = []
+    root = Path(conf_dir())
+    planner = "bitstar"
+    tuned = root / "tuned" / f"{scenario}_{estimator}.yaml"
+    if tuned.exists():
+        doc = yaml.safe_load(tuned.read_text()) or {}
+        for group in ("estimator", "planner"):
+            for k, v in (doc.get(group) or {}).items():
+                if group == "planner" and k == "name":
+                    planner = str(v)
+                out.append(f"{group}.{k}={str(v).lower() if isinstance(v, bool) else v}")
+    tuned_p = root / "tuned_planner" / f"{scenario}_{planner}.yaml"
+    if tuned_p.exists():
+        doc = yaml.safe_load(tuned_p.read_text()) or {}
+        out += [f"planner.{k}={v}" for k, v in (doc.get("planner") or {}).items()]
+    return tuple(out)
+
+
+def sfx_configuration(scenario: str) -> Configuration:
+    """sfx's tuned default of ``scenario`` with the optimal estimator, as a configuration
+    (label, estimator, planner, overrides)."""
+    extra = tuned_overrides(scenario)
+    planner = next((o.split("=", 1)[1] for o in extra if o.startswith("planner.name=")),
+                   "bitstar")
+    shown = ", ".join(o.split(".", 1)[1] for o in extra if not o.startswith("planner.name"))
+    return (f"sfx ({shown})" if shown else "sfx", "optimal", planner,
+            tuple(o for o in extra if not o.startswith("planner.name")))
+
+
+def versus_best_known(pf: pd.DataFrame, best: pd.DataFrame, frames: Sequence[int] | None = None,
+                      tolerance_j: float = 1e-3) -> pd.DataFrame:
+    """Per method and frame: the median, std and found/runs against the best-known value
+    (:func:`sfx.studies.best_known.load_table`): ``error_pct`` = 100 (median - best) /
+    best, and ``within_5pct`` (also true within ``tolerance_j`` J of a best of 0 J, where
+    a relative error means nothing)."""
+    b = best.set_index("frame")["best_known_J"]
+    d = pf if frames is None else pf[pf["frame"].isin(list(frames))]
+    d = d.assign(best_known=d["frame"].map(b))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        err = 100.0 * (d["median"] - d["best_known"]) / d["best_known"]
+        cv = 100.0 * d["std"] / d["mean"]
+    within = (err.abs() <= 5.0) | ((d["median"] - d["best_known"]).abs() <= tolerance_j)
+    return d.assign(error_pct=err.where(d["best_known"] > 0), std_over_mean_pct=cv.where(
+        d["mean"] > 0), within_5pct=within & (d["found"] == d["runs"]))
 
 
 def trace_matrix(results: Sequence[EscapeResult], grid: np.ndarray,
@@ -141,19 +203,29 @@ def planner_table(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def band_table(df: pd.DataFrame) -> pd.DataFrame:
-    """Per n_b: DoF, the paper's reference and, per configuration, our mean and error (%)."""
+def band_table(df: pd.DataFrame, best: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Per n_b: DoF, the paper's reference and the best-known value (with how it was
+    found), and per configuration our median, std, found/runs and error (%) against the
+    best-known value (and against the paper's reference, an upper bound)."""
     p = per_frame(df)
     out = p[p["method"] == p["method"].iloc[0]][["frame", "label", "reference"]].copy()
     out.insert(2, "n_b", [int(lbl[1:]) for lbl in out["label"]])
     out.insert(3, "dof", 3 * out["n_b"])
+    if best is not None:
+        b = best.set_index("frame")
+        out["best_known"] = out["frame"].map(b["best_known_J"]).to_numpy()
+        out["best_known_by"] = out["frame"].map(b["found_by"]).to_numpy()
+        out["best_vs_reference_pct"] = 100 * (out["best_known"] - out["reference"]) / out[
+            "reference"]
     for method, d in p.groupby("method", sort=False):
-        d = d.set_index("frame")
-        tag = "sfx" if "sfx" in method else "bitstar"
-        out[f"{tag}_mean"] = d.loc[out["frame"], "mean"].to_numpy()
-        out[f"{tag}_error_pct"] = d.loc[out["frame"], "rel_error_pct"].to_numpy()
-        out[f"{tag}_found"] = [f"{a}/{b}" for a, b in
-                               zip(d.loc[out["frame"], "found"], d.loc[out["frame"], "runs"],
-                                   strict=True)]
-    out["paper_error_pct"] = "figure only"
+        d = d.set_index("frame").loc[out["frame"]]
+        tag = "sfx" if method.startswith("sfx") else re.sub(r"[^a-z0-9]+", "_",
+                                                             method.lower()).strip("_")
+        out[f"{tag}_median"] = d["median"].to_numpy()
+        out[f"{tag}_std"] = d["std"].to_numpy()
+        out[f"{tag}_found"] = [f"{a}/{b}" for a, b in zip(d["found"], d["runs"], strict=True)]
+        if best is not None:
+            out[f"{tag}_vs_best_pct"] = (100 * (d["median"].to_numpy() - out["best_known"])
+                                         / out["best_known"])
+        out[f"{tag}_vs_reference_pct"] = d["rel_error_pct"].to_numpy()
     return out.reset_index(drop=True)

@@ -25,9 +25,14 @@ from sfx.studies.runner import run_many
 
 
 def overrides(scenario: str, frame: int, estimator: str, planner: str, time_s: float,
-              seed: int, store: str, extra: Sequence[str] = ()) -> list[str]:
+              seed: int, store: str, extra: Sequence[str] = (),
+              iterations: int | None = None) -> list[str]:
+    """One run's Hydra overrides; with ``iterations`` an iteration budget
+    (``budget.iterations``) and ``time_s`` its wall-clock safety net."""
     o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}",
          f"budget.time_s={time_s}", f"seed={seed}", f"store={store}"]
+    if iterations is not None:
+        o.append(f"budget.iterations={int(iterations)}")
     o.append(f"planner={planner}" if estimator == "optimal" else f"estimator.planner={planner}")
     return o + list(extra)
 
@@ -48,7 +53,9 @@ def row(r: EscapeResult) -> dict:
         "lower_bound": np.nan if r.lower_bound is None else r.lower_bound,
         "lower_bound_kind": r.lower_bound_kind or "-",
         "first_solution_s": first_solution_s(r), "wall_time_s": r.wall_time_s,
-        "validity_checks": r.n_validity_checks,
+        "validity_checks": r.n_validity_checks, "iterations": r.iterations,
+        "over_budget": bool(r.over_budget), "budget_overrun_s": r.budget_overrun_s,
+        "seed_path": r.seed_path,
     }
 
 

@@ -371,3 +371,37 @@ def test_bitstar_at_d_is_certified_and_above_the_lower_bound(frames):
     assert lb > 0.5
     assert r.escape_energy >= lb - 1e-9
     assert r.escape_energy < 5.0  # below lifting the whole fish 0.5 m
+
+
+def test_the_fish_on_the_table_slides_off_along_its_spine_at_zero_energy(frames):
+    """Frames 0-12: the fish lies on the table across the shovel's mouth, the hand behind
+    it; nothing stops it sliding along its spine (y) off the table's edge, so its escape
+    energy is 0 J, and the scripted slide certifies exactly that."""
+    from sfx.seeds import evaluate
+
+    for i in (0, 2, 8, 12):
+        with load_scene(CFG, i) as scene:
+            found = evaluate(scene.problem, seed=0)
+        assert found.cost <= 1e-12, i  # 0 up to rounding (sfx.seeds.ZERO_J)
+        assert found.name.startswith("slide 90 deg"), found.name  # along +y, the spine
+        assert found.certificate.valid
+
+
+@pytest.mark.parametrize("index", [19, 21])
+def test_slides_under_the_hand_move_out_from_under_it_first(frames, index):
+    """The hand's palm hangs over the fish: a straight lift hits it. The slide escapes
+    move the fish out from under it first, then lift it by the least height that clears
+    the shovel's front (or the hand), and certify."""
+    from sfx.seeds import slide_escapes
+
+    with load_scene(CFG, index) as scene:
+        p = scene.problem
+        up = p.start.copy()
+        up[2] = p.high[2] - 1e-3
+        assert not p.edge(p.start, up, dense=True)[0]  # straight up: into the palm
+        named = list(slide_escapes(p))
+        assert named
+        costs = [p.certify(path) for _, path in named]
+        assert all(c.valid for c in costs)
+        assert all("after" in name for name, _ in named)  # shifted before the lift
+        assert 0.5 < min(c.cost for c in costs) < 1.0  # about m g h, h ~ 8.5 cm

@@ -23,6 +23,7 @@ from sfx.scenarios.mask import (
     make_world,
     obstacle_capsules,
     removal_bound,
+    removal_paths,
     rim_points,
     simulate,
 )
@@ -279,3 +280,21 @@ def test_bitstar_late_frame_is_hooked(frames):
         assert r.certified
         assert r.escape_energy > 0.05
         assert scene.problem.goal.distance(scene.problem.model, r.path[-1]) == 0.0
+
+
+def test_scripted_removals_are_the_seeds_and_never_above_the_removal_bound(frames):
+    """The problem's seed motions (sfx.scenarios.mask.removal_paths) hold the frames'
+    removal and more routes; the best certified seed is at most the removal bound."""
+    from sfx.seeds import evaluate
+
+    for i in (LATE, len(frames) - 1):
+        with load_scene(CFG, i) as scene:
+            p = scene.problem
+            names = [name for name, _ in removal_paths(CFG, p)]
+            assert names[:2] == ["straight to a relaxed strap", "point 4 dragged around the rim"]
+            assert any("over the top" in n for n in names)
+            assert any("under the bottom" in n for n in names)
+            found = evaluate(p, seed=0)
+            assert found.certificate.valid
+            assert found.cost <= frames[i].params["removal_bound"] + 1e-12
+            assert found.cost > 0.0  # hooked behind the ear
