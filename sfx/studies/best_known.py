@@ -172,7 +172,7 @@ def _cpu_of(over: list[str]) -> tuple[float, int]:
 
 
 def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] | None = None,
-              probe_s: float = 2.0) -> dict:
+              probe_s: float = 2.0, path: Path | None = None) -> dict:
     """Iterations per second of process CPU time (the idle-equivalent rate: one process on
     an idle core gets its wall time as CPU time), per scenario and configuration.
 
@@ -185,8 +185,12 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
     estimators' default ``iteration_time_s``)."""
     searches = list(searches or (CONFIGS + (ROADMAP if has_roadmap() else ())))
     out: dict = {"probe_s": probe_s, "frames": PROBE_FRAMES, "rates": {}}
+    if path is not None and path.exists():  # resume: keep the probes already made
+        out["rates"] = json.loads(path.read_text()).get("rates", {})
     for scenario in scenarios:
         for s in searches:
+            if f"{scenario}/{s.label}" in out["rates"]:
+                continue
             def probe(n: int, s=s, scenario=scenario) -> float:
                 return _cpu_of(overrides(scenario, PROBE_FRAMES[scenario], s, 0, n, 3600.0, "",
                                          per_search=500))[0]
@@ -204,6 +208,8 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
                 "probe_cpu_s": [cpu, cpu2]}
             log.info("calibrated %s / %s: %.0f iterations per CPU second", scenario, s.label,
                      rate)
+            if path is not None:
+                write_json(out, path)
     return out
 
 
@@ -495,8 +501,8 @@ def main(argv: list[str] | None = None) -> int:
                 "NUMBA_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # one core per process: CPU time = idle wall time
     cal_file = DATA / "calibration.json"
-    if a.command in ("calibrate", "all") and not (a.command == "all" and cal_file.exists()):
-        write_json(calibrate(), cal_file)
+    if a.command in ("calibrate", "all"):
+        write_json(calibrate(path=cal_file), cal_file)  # resumes a partial calibration
     if a.command in ("run", "all"):
         calibration = json.loads(cal_file.read_text())
         for phase in a.phases:
