@@ -218,6 +218,19 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
                 "plain BIT* from its anytime trace. ![dof](dof.png)"),
+        "converge_summary": ("Deformable frames: time to within 5 % of the best-known value",
+                             f"{s.converge_time:g} s per run, seeds 0..{s.converge_seeds - 1}, "
+                             "plain settings (no tuned defaults), on the key frames of the "
+                             "mask, the fish and the band; the reference is each frame's "
+                             "best-known value (`data/best_known/`; within 1 mJ where it is "
+                             "0 J). Per scenario and configuration: key frames every seed "
+                             "reached, the median over key frames of the median time, the "
+                             "worst time of any seed and frame (inf: some run never got "
+                             "there) and the median final value over the best-known one. The "
+                             "fastest configuration per scenario (most frames reached, then "
+                             "the lowest worst time) is its tuned default (`conf/tuned/`)."),
+        "converge": ("Deformable key frames, per frame", "The rows behind the table above "
+                     "(median and worst over seeds of the time to within 5 %)."),
     }
     measured = measured or {}
     for key, (title, cap) in titles.items():
@@ -275,6 +288,8 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_band(s)
     if "roadmap" in only:
         cases += RM.cases(s)
+    if "converge" in only:
+        cases += S.cases_converge(s)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -292,6 +307,9 @@ def main(argv: list[str] | None = None) -> None:
     if "roadmap" in only:
         tabs["roadmap_time"] = RM.table_time(rows)
         tabs["roadmap_dof"] = RM.table_dof(tabs["roadmap_time"])
+    if "converge" in only:
+        tabs["converge"] = S.table_converge(rows, s)
+        tabs["converge_summary"] = S.converge_summary(tabs["converge"])
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite
