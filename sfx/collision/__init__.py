@@ -9,7 +9,8 @@
   world, the simulations and the renderer; ``world.py``: :class:`CollisionWorld`
   (owns its client); ``checkers.py``: its rigid, chain and band query objects;
 * backends: ``pybullet.py``, ``primitives.py`` (compiled capsule/sphere/box kernels),
-  ``capsules.py`` (polylines among capsules), ``frustum.py``, ``ellipses.py``;
+  ``capsules.py`` (polylines among capsules), ``frustum.py``, ``ellipses.py``,
+  ``planar.py`` (convex polygons in a 2D workspace);
   ``kernels.py``: the compiled segment kernels they share.
 
 Importing this package is cheap: the backends (numba, pybullet) load on first use.

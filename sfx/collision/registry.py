@@ -31,6 +31,7 @@ BACKENDS: dict[str, str | Factory] = {
     "capsules": "sfx.collision.factories:capsules",
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
+    "planar": "sfx.collision.planar:planar_collision",
 }
 """Backends by config name (``scenario.collision``): an import path or a factory.
 
@@ -41,7 +42,9 @@ BACKENDS: dict[str, str | Factory] = {
   spheres (:mod:`sfx.collision.capsules`);
 * ``frustum``: exact tests of polylines against one vertical
   :class:`~sfx.geometry.Frustum` (:mod:`sfx.collision.frustum`);
-* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`)."""
+* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
+* ``planar``: exact 2D tests of planar models' polygons among prism and box obstacles
+  (:mod:`sfx.collision.planar`)."""
 
 AUTO = ("primitives_rigid", "pybullet", "ellipses")
 """What ``auto`` tries, in order: the compiled kernels for rigid capsule objects (4-8x

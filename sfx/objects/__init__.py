@@ -6,7 +6,8 @@
   (:class:`RigidParts` or :class:`PointChain`), its shapes at a configuration, and an
   optional compiled energy (:class:`CompiledEnergy`).
 * ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody`, ``chain.py``
-  :class:`Chain` (with compiled kinematics), ``band.py`` :class:`Band`.
+  :class:`Chain` (with compiled kinematics), ``band.py`` :class:`Band`, ``planar.py``
+  :class:`PlanarBody` (a rigid body in the plane with elastic arms, Eq. 1 in 2D).
 * ``quaternion.py``: the one quaternion module (xyzw, Hamilton product).
 
 Conventions, in one place: SI units (m, kg, J, s; N/m for springs, N m/rad for torsion
@@ -26,13 +27,14 @@ from sfx.objects.base import (
     RigidParts,
 )
 from sfx.objects.chain import Chain
+from sfx.objects.planar import PlanarArm, PlanarBody
 from sfx.objects.point import PointMass
 from sfx.objects.rigid import RigidBody
 
 G = 9.81
 """Standard gravity used by the 3D scenarios, m/s^2."""
 
-MODELS: tuple[type, ...] = (PointMass, RigidBody, Chain, Band)
+MODELS: tuple[type, ...] = (PointMass, RigidBody, Chain, Band, PlanarBody)
 """The models sfx ships (each satisfies :class:`ObjectModel`)."""
 
 __all__ = [
@@ -43,6 +45,8 @@ __all__ = [
     "Chain",
     "CompiledEnergy",
     "ObjectModel",
+    "PlanarArm",
+    "PlanarBody",
     "PointChain",
     "PointMass",
     "RigidBody",

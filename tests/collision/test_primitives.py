@@ -117,7 +117,7 @@ def test_unsupported_shapes_are_refused():
     with pytest.raises(TypeError, match="capsules/spheres/boxes"):
         PrimitiveRigidCollision(world, model)
     assert not isinstance(collision_for(model, world), PrimitiveRigidCollision)
-    with pytest.raises(UnknownName, match="auto, capsules, ellipses, frustum, primitives, "
+    with pytest.raises(UnknownName, match="auto, capsules, ellipses, frustum, planar, primitives, "
                                           "pybullet"):
         collision_for(model, world, backend="fcl")
     with pytest.raises(InvalidConfig, match="scenario.collision = 'primitives'.*obstacles capsules/spheres/boxes"):
