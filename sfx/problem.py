@@ -76,6 +76,9 @@ class EscapeProblem:
         :func:`default_resolution`.
     certify_factor : the certificate checks paths this many times more densely.
     name : scenario and frame, for messages.
+    seed_paths : scripted escapes the scenario knows (waypoints from x_init into the
+        goal, unchecked): offered to the estimators as seeds (:mod:`sfx.seeds`) beside
+        the model's own motions, and certified like any path.
     """
 
     model: ObjectModel
@@ -88,6 +91,7 @@ class EscapeProblem:
     certify_factor: int = 8
     name: str = ""
     require_goal_below: float | None = None
+    seed_paths: tuple[np.ndarray, ...] = ()
     e_start: float = field(init=False)
 
     def __post_init__(self) -> None:

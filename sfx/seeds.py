@@ -7,6 +7,8 @@ interpolation and checked like any path (dense certificate); a seed that collide
 dropped. They are a starting bound only: the planner (with sublevel pruning) and the
 refinement (:mod:`sfx.refine`) then lower it.
 
+* the scenario's scripted escapes, where it has some (:attr:`EscapeProblem.seed_paths`:
+  a ring threaded on a hook does not come off by a generic motion);
 * every model: the straight edge from x_init to goal states;
 * the model's own motions (:meth:`sfx.objects.ObjectModel.seed_paths`): rigid bodies,
   chains and point masses lift straight up to the top of the bounds, move across above
@@ -37,9 +39,12 @@ def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> li
 
 
 def candidates(problem: EscapeProblem, rng: np.random.Generator, n_goals: int = 4):
-    """Candidate seed paths (arrays of waypoints), not yet checked: to each goal state the
-    straight edge, then the model's own escape motions (:meth:`ObjectModel.seed_paths`)."""
+    """Candidate seed paths (arrays of waypoints), not yet checked: the scenario's scripted
+    escapes (:attr:`EscapeProblem.seed_paths`), then to each goal state the straight edge
+    and the model's own escape motions (:meth:`ObjectModel.seed_paths`)."""
     m, x0 = problem.model, problem.start
+    for path in problem.seed_paths:
+        yield np.asarray(path, dtype=float)
     for g in _goal_states(problem, rng, n_goals):
         yield np.stack([x0, g])
         yield from m.seed_paths(x0, g, problem.low, problem.high)
