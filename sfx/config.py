@@ -68,8 +68,9 @@ class ProfileConfig:
 
     ``time_s``/``seeds``/``instances``: the gamma study; ``fixed_*``: the fixed-instance
     estimator table; ``hook_*``, ``band_*``, ``qual_*``, ``phys_*``/``tori_*``: the hook,
-    band, mask and fish, and physical-experiment notebooks (``*_seeds``: runs per point,
-    seeds 0..n-1; ``*_frame_step``: every n-th frame).
+    band, mask and fish, and physical-experiment notebooks; ``hookfish_*``, ``cube_*``,
+    ``snaplock_*``: fig-additional-scenarios (``*_seeds``: runs per point, seeds 0..n-1;
+    ``*_frame_step``: every n-th frame; ``*_iterations``: a deterministic budget).
     """
 
     name: str = "quick"
@@ -97,6 +98,21 @@ class ProfileConfig:
     phys_seeds: int = 3
     tori_time_s: float = 15.0
     """Tori (fig-phys iii): s per run (``phys_seeds`` runs per torus)."""
+    additional_frame_step: int = 1
+    """fig-additional-scenarios: every n-th frame (and the key frames A-D)."""
+    hookfish_time_s: float = 60.0
+    """Hook-fish: s per run (a wall-clock safety net when ``hookfish_iterations`` is set)."""
+    hookfish_iterations: int | None = None
+    """Hook-fish: planner iterations per run (deterministic; null: the time budget)."""
+    hookfish_seeds: int = 2
+    cube_time_s: float = 60.0
+    """Rubik cube: s per run (a safety net when ``cube_iterations`` is set)."""
+    cube_iterations: int | None = None
+    cube_seeds: int = 2
+    snaplock_time_s: float = 60.0
+    """Snap lock: s per run (a safety net when ``snaplock_iterations`` is set)."""
+    snaplock_iterations: int | None = None
+    snaplock_seeds: int = 2
 
 
 @dataclass

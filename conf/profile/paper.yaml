@@ -21,3 +21,13 @@ qual_frame_step: 1
 phys_time_s: 200.0      # fig-phys: 8 runs per point
 phys_seeds: 8
 tori_time_s: 200.0
+additional_frame_step: 1
+hookfish_time_s: 300.0       # tab-scenarios "hook" (the fish hook of its first figure): 300 s, 5 runs
+hookfish_iterations: null
+hookfish_seeds: 5
+cube_time_s: 200.0           # tab-scenarios cube: 200 s, 10 runs, 5000 samples per batch
+cube_iterations: null
+cube_seeds: 10
+snaplock_time_s: 200.0       # tab-scenarios lock: 200 s, runs "-" (one here), 1000 per batch
+snaplock_iterations: null
+snaplock_seeds: 1

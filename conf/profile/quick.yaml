@@ -31,3 +31,13 @@ qual_frame_step: 4
 phys_time_s: 5.0
 phys_seeds: 3
 tori_time_s: 12.0
+additional_frame_step: 1     # fig-additional-scenarios: every frame, 2 runs each
+hookfish_time_s: 60.0        # safety net (s); the budget is the iteration count
+hookfish_iterations: 600
+hookfish_seeds: 2
+cube_time_s: 60.0
+cube_iterations: 300         # the 12 proved cages spend it all and find nothing
+cube_seeds: 2
+snaplock_time_s: 60.0
+snaplock_iterations: 2000    # 90 % refinement (sfx's default for the snap lock)
+snaplock_seeds: 2

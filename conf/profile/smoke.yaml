@@ -19,3 +19,13 @@ qual_frame_step: 22
 phys_time_s: 0.5        # s per run after the certified seed, 12 object/bowl frames
 phys_seeds: 1
 tori_time_s: 0.5        # s per run, 4 tori
+additional_frame_step: 6     # fig-additional-scenarios: every 6th frame and A-D
+hookfish_time_s: 20.0
+hookfish_iterations: 40
+hookfish_seeds: 1
+cube_time_s: 20.0
+cube_iterations: 30
+cube_seeds: 1
+snaplock_time_s: 20.0
+snaplock_iterations: 100
+snaplock_seeds: 1
