@@ -33,12 +33,14 @@ def test_a_scripted_escape_is_the_seed_where_generic_motions_fail():
         q = replace(p, seed_paths=(through, _over_the_wall(p.start, lift)))
         assert len(list(candidates(q, np.random.default_rng(0)))) == 2 + 4 * 4
         seed = best_seed(q, seed=0)
-        assert seed is not None and len(seed) == 5  # the wall-crossing one was dropped
+        assert seed is not None
+        assert len(seed) == 5
         cost = q.certify(seed).cost
         assert cost == pytest.approx(lift, abs=1e-12)  # m g = 1
         assert cost >= toy.escape_energy
         r = estimate("optimal", q, budget=Budget(time_s=30, iterations=200), seed=0,
                      seed_path=True)
-        assert r.certified and toy.escape_energy - 1e-9 <= r.escape_energy <= cost + 1e-12
+        assert r.certified
+        assert toy.escape_energy - 1e-9 <= r.escape_energy <= cost + 1e-12
     finally:
         toy.close()

@@ -28,10 +28,12 @@ def _rot(a):
 def test_it_is_an_object_model_with_a_planar_real_cspace():
     m = body()
     assert isinstance(m, ObjectModel)
-    assert m.space.workspace_dim == 2 and not m.space.se3
+    assert m.space.workspace_dim == 2
+    assert not m.space.se3
     assert m.space.blocks == [("real", 0, 4)]
     assert m.coordinate_names == ["x", "y", "theta", "a1"]
-    assert m.n_dof == 4 and m.deformable
+    assert m.n_dof == 4
+    assert m.deformable
     assert m.energy_terms == (False, True)
     assert m.linear_energy is None
     assert body(k=0.0, mass=2.0, g=9.81).linear_energy == (1, 2.0 * 9.81)
@@ -83,7 +85,8 @@ def test_goal_sampling_and_residual():
     lo, hi = np.array([-0.5, -0.4]), np.array([-0.3, -0.2])
     for _ in range(20):
         g = m.sample_goal(rng, lo, hi)
-        assert np.all(m.anchors(g)[0] >= lo) and np.all(m.anchors(g)[0] <= hi)
+        assert np.all(m.anchors(g)[0] >= lo)
+        assert np.all(m.anchors(g)[0] <= hi)
         assert m.goal_residual(g) == 0.0
         assert m.energy(g) <= m.goal_energy_sup(lo, hi) + 1e-15
     assert m.goal_residual(np.array([0, 0, 0, 0.2])) == pytest.approx(0.2)
@@ -108,7 +111,8 @@ def test_seed_paths_run_from_the_start_to_the_goal_and_relax_the_joints():
         np.testing.assert_array_equal(p[0], x0)
         np.testing.assert_array_equal(p[-1], goal)
     bends = {round(float(p[1, 3]), 6) for p in paths}
-    assert min(bends) == pytest.approx(-0.4) and max(bends) == pytest.approx(0.3)
+    assert min(bends) == pytest.approx(-0.4)
+    assert max(bends) == pytest.approx(0.3)
 
 
 def test_prism_is_the_extruded_polygon():
@@ -165,5 +169,6 @@ def test_ompl_plans_in_its_cspace_and_seeds_certify():
     assert seeds  # sliding out through the slot along x, joints kept at rest
     r = estimate("optimal", p, budget=Budget(time_s=30, iterations=100), seed=0,
                  seed_path=True)
-    assert r.certified and r.escape_energy == pytest.approx(0.0, abs=1e-12)
+    assert r.certified
+    assert r.escape_energy == pytest.approx(0.0, abs=1e-12)
     world.close()

@@ -11,8 +11,8 @@ from sfx.config import compose
 from sfx.errors import InvalidConfig
 from sfx.estimators import Budget, estimate
 from sfx.planning import PlannerSettings
-from sfx.scenarios import frames_of, load_scene
 from sfx.scenarios import cube as C
+from sfx.scenarios import frames_of, load_scene
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +57,9 @@ def test_a_long_search_finds_no_way_out_of_the_cage(cfg, frames):
         assert not any(p.certify(s).valid for s in p.seed_paths)
         r = estimate("optimal", p, budget=Budget(time_s=120, iterations=600), seed=0,
                      seed_path=True, settings=PlannerSettings(samples_per_batch=200))
-        assert r.escape_energy == np.inf and not r.certified and r.path is None
+        assert r.escape_energy == np.inf
+        assert not r.certified
+        assert r.path is None
 
 
 def test_open_frames_escape_at_their_independent_values(cfg, frames):

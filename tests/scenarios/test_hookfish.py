@@ -29,7 +29,9 @@ def frames(cfg):
 def test_frames_lift_the_fish_off_the_table(cfg, frames):
     assert len(frames) == cfg.n_frames == 16
     labels = {f.label: f.index for f in frames if f.label}
-    assert set(labels) == set("ABCD") and labels["A"] == 0 and labels["D"] == 15
+    assert set(labels) == set("ABCD")
+    assert labels["A"] == 0
+    assert labels["D"] == 15
     a = frames[0]
     np.testing.assert_allclose(a.object[3:], [0, 0, 0, 1], atol=1e-9)  # lying on its side
     assert a.params["lowest_z"] == pytest.approx(0.001, abs=1e-4)
@@ -95,18 +97,22 @@ def test_solving_a_hanging_frame_against_the_exact_bound(cfg, frames):
         kw = dict(budget=Budget(time_s=120, iterations=300), seed=0, seed_path=True,
                   refine=0.5, settings=PlannerSettings(samples_per_batch=100))
         r = estimate("optimal", p, **kw)
-        assert r.certified and lb - 1e-12 <= r.escape_energy <= lb + 2 * mg * cfg.path_margin
+        assert r.certified
+        assert lb - 1e-12 <= r.escape_energy <= lb + 2 * mg * cfg.path_margin
         q = replace(p, seed_paths=(scene.info["pure_lift_path"],))
         r = estimate("optimal", q, **kw)
-        assert r.certified and lb - 1e-12 <= r.escape_energy <= scene.info["pure_lift"] + 1e-12
+        assert r.certified
+        assert lb - 1e-12 <= r.escape_energy <= scene.info["pure_lift"] + 1e-12
 
 
 def test_a_table_frame_certifies_above_its_bound(cfg, frames):
     with load_scene(cfg, "A", frames=frames) as scene:
-        assert scene.reference is None and scene.info["lower_bound"] == 0.0
+        assert scene.reference is None
+        assert scene.info["lower_bound"] == 0.0
         r = estimate("optimal", scene.problem, budget=Budget(time_s=120, iterations=200),
                      seed=0, seed_path=True, settings=PlannerSettings(samples_per_batch=100))
-        assert r.certified and 0.0 <= r.escape_energy <= scene.info["pure_lift"] + 1e-12
+        assert r.certified
+        assert 0.0 <= r.escape_energy <= scene.info["pure_lift"] + 1e-12
 
 
 @pytest.mark.parametrize(("override", "field"), [

@@ -62,7 +62,8 @@ def test_arm_limit_is_where_the_arm_touches_the_tongue(cfg):
         return _polys_touch(beam @ rot.T + pivot, tongue)
 
     lo, hi = -0.5, 0.0  # touching at lo, clear at hi
-    assert touches(lo) and not touches(hi)
+    assert touches(lo)
+    assert not touches(hi)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if touches(mid) else (lo, mid)
@@ -84,14 +85,17 @@ def test_the_bent_arm_is_the_closed_form_deflection_under_the_lip(cfg, frames):
 def test_sweep_and_lower_bound_bracket_the_latched_key(cfg, frames):
     with load_scene(cfg, "B", frames=frames) as scene:
         ref, lb = scene.reference, scene.info["lower_bound"]
-        assert scene.unit == "mJ" and scene.energy_scale == 1e-3
+        assert scene.unit == "mJ"
+        assert scene.energy_scale == 1e-3
         assert 0.7e-3 < lb <= ref <= 1.02 * lb  # a tight bracket, ~0.75 mJ
         cert = scene.problem.certify(scene.info["reference_path"])
-        assert cert.valid and cert.cost == pytest.approx(ref, abs=1e-15)
+        assert cert.valid
+        assert cert.cost == pytest.approx(ref, abs=1e-15)
     # pressing lowers both; fully pressed, the key slides out for free
     with load_scene(cfg, "C", frames=frames) as c, load_scene(cfg, "D", frames=frames) as d:
         assert c.info["lower_bound"] <= c.reference < ref
-        assert d.reference == 0.0 and d.info["lower_bound"] == 0.0
+        assert d.reference == 0.0
+        assert d.info["lower_bound"] == 0.0
 
 
 def test_solving_the_latched_frame_lands_in_the_bracket(cfg, frames):
@@ -112,7 +116,8 @@ def test_inserting_and_fully_pressed_frames_escape_for_free(cfg, frames):
             assert scene.reference == 0.0
             r = estimate("optimal", scene.problem, budget=Budget(time_s=60, iterations=50),
                          seed=0, seed_path=True, settings=PlannerSettings(samples_per_batch=50))
-            assert r.certified and r.escape_energy == pytest.approx(0.0, abs=1e-12)
+            assert r.certified
+            assert r.escape_energy == pytest.approx(0.0, abs=1e-12)
 
 
 @pytest.mark.parametrize(("override", "field"), [
