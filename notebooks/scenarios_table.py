@@ -19,7 +19,8 @@
 # has one frame per n_b), rigid or not, the energies (E_g gravity, E_e elastic), planner,
 # runtime per run and runs per frame of the given profile, BIT*'s samples per batch
 # (`conf/planner/bitstar.yaml`), number of frames; the paper's column beside it where the
-# paper has the scenario (its `shovel` is our `fish`). The paper's full table follows.
+# paper has the scenario (its `shovel` is our `fish`, its `hook` our `hookfish`, its `lock`
+# our `snaplock`). The paper's full table follows.
 
 # %% tags=["parameters"]
 profile = "quick"
@@ -38,7 +39,10 @@ out = Path(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 table = st.scenario_table(profile)
 write_table(table, out / "tab-scenarios", caption=f"sfx scenarios at profile `{profile}` "
-            "(runtime_s: s per run; runs: runs per frame), the paper's values as paper_*.")
+            "(runtime_s: s per run, a safety net where iterations, the planner iterations "
+            "per run, are set; runs: runs per frame), the paper's values as paper_*. The "
+            "paper's hook column is its fish on a fishing hook (our hookfish); our ring on "
+            "a hook (hook) has the same settings.")
 table
 
 # %%

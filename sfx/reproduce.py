@@ -27,6 +27,7 @@ NOTEBOOKS = {
     "band": "The band on the wrist: fig-quan (iv)",
     "qualitative": "Mask and fish: fig-qual",
     "physical": "The physical experiment: fig-phys and the correlation study",
+    "additional": "Fish on a hook, Rubik cube, snap lock: fig-additional-scenarios (part 1)",
     "scenarios_table": "The scenarios: tab-scenarios",
 }
 
@@ -151,6 +152,34 @@ def _phys_section(reports: Path, wall: float) -> str:
     ])
 
 
+def _additional_section(reports: Path, wall: float) -> str:
+    d = reports / "additional"
+    s = json.loads((d / "summary.json").read_text())
+    lines = [f"Profile `{s['profile']}`; notebook wall time this time {wall:.0f} s. BIT* from "
+             "the best certified seed path (the model's motions and the scenario's scripted "
+             "escapes), part of each budget refining the bottleneck. Frames without a "
+             "certified path are labelled a suspected cage, never a number; the paper's "
+             "curves are figures only.", ""]
+    for name, r in s["scenarios"].items():
+        b = r["budget"]
+        spent = (f"{b['iterations']} iterations" if b["iterations"] not in (None, "None")
+                 else f"{b['time_s']} s")
+        lines += [f"- `{name}` (paper: {r['paper_column']}; {r['dof']} DoF, {r['n_frames']} "
+                  f"frames, {r['frames_run']} run): {spent} x {b['seeds']} seed(s) per frame, "
+                  f"{r['runs']} runs, {r['compute_s']:.0f} s of planning; certified "
+                  f"{r['certified']}/{r['runs']} runs ({100 * r['certified_fraction']:.0f} %; "
+                  f"outside proved cages {100 * float(r['certified_fraction_open_frames']):.0f} %)"
+                  f", {r['proved_cages']} frames proved caged; escape energy "
+                  f"{_num(r['energy_min_J'])}..{_num(r['energy_max_J'])} J; largest seed "
+                  f"spread {_num(r['seed_spread_max_J'])} J."]
+    lines.append("")
+    for name in s["scenarios"]:
+        lines += _figure("additional", f"fig-additional-{name}")
+        lines += [f"Table: [fig-additional-{name}](additional/fig-additional-{name}.md)", ""]
+    lines.append("Executed notebook: [additional.ipynb](additional.ipynb)")
+    return "\n".join(lines)
+
+
 def _table_section(reports: Path, wall: float) -> str:
     d = reports / "scenarios_table"
     return "\n".join([
@@ -163,10 +192,11 @@ def _table_section(reports: Path, wall: float) -> str:
 
 SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section, "hook": _hook_section,
             "band": _band_section, "qualitative": _qual_section, "physical": _phys_section,
-            "scenarios_table": _table_section}
+            "additional": _additional_section, "scenarios_table": _table_section}
 
 
-FRAME_SCENARIOS = ("hook", "band", "mask", "fish", "bowl", "tori")
+FRAME_SCENARIOS = ("hook", "band", "mask", "fish", "bowl", "tori", "hookfish", "cube",
+                   "snaplock")
 
 
 def ensure_frames() -> None:

@@ -145,3 +145,48 @@ def test_scenarios_table_notebook(tmp_path):
     assert rows["fish"]["paper"] == "shovel"
     assert rows["hook"]["runtime_s"] == 1.0  # the smoke profile's hook budget
     assert len(s["paper"]) == 8
+    lock, cube, fish = rows["snaplock"], rows["cube"], rows["hookfish"]
+    assert (lock["paper"], lock["ws_dim"], lock["dof"], lock["paper_dof"]) == ("lock", 2, "4", 4)
+    assert lock["E_e"]
+    assert not lock["E_g"]
+    assert not lock["rigid"]
+    assert lock["paper_E_e"]
+    assert (cube["paper"], cube["dof"], cube["paper_runs"], cube["paper_spb"]) == (
+        "cube", "6", 10, 5000)
+    assert cube["rigid"]
+    assert cube["E_g"]
+    assert not cube["E_e"]
+    assert fish["paper"] == "hook"
+    assert fish["rigid"]
+    assert fish["dof"] == "6"
+    assert fish["iterations"] == 40  # the smoke profile's iteration budget
+
+
+@pytest.mark.slow
+def test_additional_notebook(tmp_path):
+    d, s = _run("additional", tmp_path)
+    sc = s["scenarios"]
+    assert set(sc) == {"hookfish", "cube", "snaplock"}
+    assert (sc["hookfish"]["dof"], sc["cube"]["dof"], sc["snaplock"]["dof"]) == (6, 6, 4)
+    assert (sc["hookfish"]["n_frames"], sc["cube"]["n_frames"], sc["snaplock"]["n_frames"]) == (
+        16, 18, 28)
+    # seeded by the scenes' scripted escapes, every open frame certifies even at smoke
+    for name in sc:
+        assert sc[name]["certified_fraction_open_frames"] == 1.0
+    # the cube's proved cages are the only frames without a path, and never a number
+    assert sc["cube"]["proved_cages"] == 12
+    assert set(sc["cube"]["frames_without_path"]) <= set(range(4, 16))
+    assert sc["cube"]["key_mean_J"]["B"] == "suspected cage"
+    assert sc["cube"]["key_mean_J"]["A"] == 0.0  # slides off the open palm
+    table = (d / "fig-additional-cube.md").read_text()
+    assert "suspected cage (no certified path within budget); caged (proved" in table
+    assert "inf" not in table
+    # the fish hangs off the hook at its exact value (J, ~0.08), the snap lock latches
+    assert 0.07 < sc["hookfish"]["key_mean_J"]["D"] < 0.09
+    assert 0.75e-3 < sc["snaplock"]["key_mean_J"]["B"] < 2.5e-3  # J: the sweep is 0.756 mJ
+    assert sc["snaplock"]["key_mean_J"]["A"] == 0.0
+    assert sc["snaplock"]["unit"] == "mJ"
+    for name in sc:
+        assert (d / f"fig-additional-{name}.png").stat().st_size > 0
+        for k in "ABCD":
+            assert (d / f"{name}-{k}.png").stat().st_size > 0

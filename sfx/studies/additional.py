@@ -71,13 +71,12 @@ def frame_info(name: str) -> pd.DataFrame:
     rows = []
     for f in fs:
         with load_scene(cfg, f.index, frames=fs) as scene:
-            rows.append({"frame": f.index, "label": f.label,
+            rows.append({**dict(f.params), "frame": f.index, "label": f.label,
                          "reference": np.nan if scene.reference is None else scene.reference,
                          "lower_bound": float(scene.info.get("lower_bound", 0.0)),
                          "caged": bool(scene.info.get("caged", False)),
                          "e_start": scene.problem.e_start, "scale": scene.energy_scale,
-                         "unit": scene.unit, "dof": scene.problem.model.n_dof,
-                         **dict(f.params)})
+                         "unit": scene.unit, "dof": scene.problem.model.n_dof})
     return pd.DataFrame(rows)
 
 
@@ -142,8 +141,10 @@ def draw_curve(ax: Any, per: pd.DataFrame, keys: dict[str, int], caption: str = 
     """Mean and std over runs vs frame, the reference (dashed) and lower bound (dotted),
     frames without a certified path marked at the top as cages, key frames A-D."""
     unit, scale = per["unit"].iloc[0], float(per["scale"].iloc[0])
-    ok = per[per["found"] > 0]
-    x, m, s = ok["frame"], ok["mean"] / scale, ok["std"] / scale
+    found = per["found"] > 0  # the line breaks where no run certified a path
+    x = per["frame"]
+    m = (per["mean"] / scale).where(found)
+    s = (per["std"] / scale).where(found)
     line, = ax.plot(x, m, "o-", ms=3, label="BIT* + seed + refine (sfx): mean")
     ax.fill_between(x, m - s, m + s, color=line.get_color(), alpha=0.25, label="+- std")
     if per["reference"].notna().any():
@@ -153,7 +154,8 @@ def draw_curve(ax: Any, per: pd.DataFrame, keys: dict[str, int], caption: str = 
                 label="lower bound")
     cages = per[per["found"] == 0]
     if len(cages):
-        top = max(float(m.max()) if len(m) else 0.0, 1e-12) * 1.15 or 1.0
+        peak = float(np.nanmax(m)) if found.any() else 0.0
+        top = 1.15 * peak if peak > 0 else 1.0
         for f, proved in zip(cages["frame"], cages["caged"], strict=True):
             ax.axvspan(f - 0.5, f + 0.5, color="tab:red" if proved else "tab:orange",
                        alpha=0.15, lw=0)

@@ -35,8 +35,13 @@ SCENARIOS = {
     "fish": ("shovel", "qual_time_s", "qual_seeds"),
     "bowl": ("-", "phys_time_s", "phys_seeds"),
     "tori": ("-", "tori_time_s", "phys_seeds"),
+    "hookfish": ("hook", "hookfish_time_s", "hookfish_seeds"),
+    "cube": ("cube", "cube_time_s", "cube_seeds"),
+    "snaplock": ("lock", "snaplock_time_s", "snaplock_seeds"),
     "ellipses": ("-", "time_s", "seeds"),
 }
+"""The paper's "hook" column is scenario (3) of its first figure, the fish on a fishing
+hook (``hookfish``); its quantitative ring on a hook (``hook``) has the same settings."""
 
 
 def _energies(model) -> tuple[bool, bool]:
@@ -65,6 +70,8 @@ def scenario_row(name: str, profile: str) -> dict:
         "rigid": not model.deformable, "E_g": e_g, "E_e": e_e,
         "planner": "BIT*", "runtime_s": float(getattr(cfg.profile, t_field)),
         "runs": int(getattr(cfg.profile, n_field)), "spb": int(cfg.planner.samples_per_batch),
+        "iterations": (getattr(cfg.profile, t_field[:-len("time_s")] + "iterations", None)
+                       if t_field.endswith("_time_s") else None),
         "frames": n_frames, "unit": scene.unit,
     }
 
