@@ -180,6 +180,12 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                  "budget, and plain BIT*'s certified bound read off its anytime trace."),
         "band": ("Band", f"{s.band_time:g} s per run; sfx default seeds 0..{s.band_seeds - 1}, "
                  "plain BIT* seed 0."),
+        "additional": ("Fish on a hook, Rubik cube, snap lock: tuned defaults", "One key "
+                       "frame each (hook-fish D: exact reference; cube frame 3: none; snap "
+                       "lock B: the withdrawal sweep's upper bound), iteration budgets with a "
+                       "120 s safety net, seeds 0..n-1; sfx's tuned default (conf/tuned: "
+                       "seed path + refinement) against plain BIT* (~tuned ~tuned_planner). "
+                       "certified: runs with a certified path."),
         "dof": ("Cost growth with degrees of freedom", "Time to a certified bound within "
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
@@ -236,6 +242,10 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_hook(s)
     if only & {"band", "dof"}:
         cases += S.cases_band(s)
+    if "additional" in only:
+        from sfx.bench import additional as A
+
+        cases += A.cases(s.additional_seeds, s.additional_budgets)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -250,6 +260,10 @@ def main(argv: list[str] | None = None) -> None:
     if "dof" in only:
         tabs["dof"] = S.table_dof(rows, s)
         S.plot_dof(tabs["dof"], s, out / "dof.png")
+    if "additional" in only:
+        from sfx.bench import additional as A
+
+        tabs["additional"] = A.table(rows)
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

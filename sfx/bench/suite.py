@@ -3,8 +3,10 @@
 Sections (``--only``): ``throughput`` (validity checks per second through OMPL),
 ``ablation`` (what each speed lever gives, as ratios against a baseline measured in the
 same run), ``2d`` (time to 2 % and C-bar on the ellipse benchmark), ``hook`` (frame B at
-10/30/60 s), ``band`` (n_b = 3..9 at 60 s) and ``dof`` (time to a fixed error against
-degrees of freedom). Every run is fresh: nothing is read from a result store.
+10/30/60 s), ``band`` (n_b = 3..9 at 60 s), ``dof`` (time to a fixed error against
+degrees of freedom) and ``additional`` (the tuned defaults of the fish on a hook, the cube
+and the snap lock against plain BIT*, :mod:`sfx.bench.additional`). Every run is fresh:
+nothing is read from a result store.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from sfx.bench.cases import PLAIN, Partial, bound_at, case, run_cases, time_to
 from sfx.config import compose
 from sfx.scenarios import load_scene
 
-SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof")
+SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "additional")
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,9 @@ class Suite:
     ablation_iterations: int = 4000
     parallel_runs: int = 4
     dof_error: float = 0.20
+    additional_seeds: int = 3
+    additional_budgets: dict[str, tuple[int, ...]] | None = None
+    """Iterations per run of sfx.bench.additional (None: its BUDGETS)."""
 
 
 SUITES = {
@@ -51,7 +56,8 @@ SUITES = {
     "smoke": Suite(name="smoke", seeds_2d=2, time_2d=1.0, random_instances=1, hook_seeds=1,
                    hook_budgets=(2.0,), band_seeds=1, band_time=3.0, band_sizes=(3, 4),
                    dof_budgets=(1.0,), throughput_states=300, throughput_min_s=0.1,
-                   ablation_iterations=300, parallel_runs=2),
+                   ablation_iterations=300, parallel_runs=2, additional_seeds=1,
+                   additional_budgets={"hookfish": (50,), "cube": (50,), "snaplock": (100,)}),
 }
 
 TARGETS = {
