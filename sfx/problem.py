@@ -89,6 +89,9 @@ class EscapeProblem:
         the shovel, the strap pulled off the ear, the band rolled over the rim).
         :mod:`sfx.seeds` certifies them like every seed (Eq. 4, dense) and gives the best
         to the estimators as their starting bound; none of them is trusted unchecked.
+    seed_paths : scripted escapes the scenario knows (waypoints from x_init into the
+        goal, unchecked): offered to the estimators as seeds (:mod:`sfx.seeds`) beside
+        the model's own motions, and certified like any path.
     """
 
     model: ObjectModel
@@ -102,6 +105,7 @@ class EscapeProblem:
     name: str = ""
     require_goal_below: float | None = None
     seed_motions: tuple[SeedMotion, ...] = ()
+    seed_paths: tuple[np.ndarray, ...] = ()
     e_start: float = field(init=False)
 
     def __post_init__(self) -> None:

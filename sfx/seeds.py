@@ -7,8 +7,10 @@ path (the dense certificate of Eq. 4); a seed that collides is dropped, with its
 logged. They are a starting bound only: the planner (with sublevel pruning) and the
 refinement (:mod:`sfx.refine`) then lower it.
 
-Three sources, in this order (:func:`named_candidates`):
+Four sources (:func:`named_candidates`):
 
+* the scenario's scripted escape paths, where it has some (``EscapeProblem.seed_paths``,
+  unchecked waypoints: a ring threaded on a hook does not come off by a generic motion);
 * every model: the straight edge from x_init to goal states;
 * the model's own motions (:meth:`sfx.objects.ObjectModel.seed_paths`, which see no
   obstacles): rigid bodies, chains and point masses lift straight up towards the top of
@@ -62,10 +64,13 @@ def _goal_states(problem: EscapeProblem, rng: np.random.Generator, n: int) -> li
 
 def named_candidates(problem: EscapeProblem, rng: np.random.Generator,
                      n_goals: int = 4) -> Iterator[tuple[str, np.ndarray]]:
-    """Candidate seed paths ``(name, waypoints)``, not yet checked: to each goal state the
+    """Candidate seed paths ``(name, waypoints)``, not yet checked: the scenario's scripted
+    escape paths (``problem.seed_paths``), to each goal state the
     straight edge and the model's own escape motions, then the scenario's scripted
     escapes (``problem.seed_motions``)."""
     m, x0 = problem.model, problem.start
+    for k, path in enumerate(problem.seed_paths):
+        yield f"scripted escape {k}", np.asarray(path, dtype=float)
     for k, g in enumerate(_goal_states(problem, rng, n_goals)):
         yield f"straight to goal state {k}", np.stack([x0, g])
         for j, path in enumerate(m.seed_paths(x0, g, problem.low, problem.high)):

@@ -214,6 +214,12 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
         "roadmap_dof": (
             "Roadmap: cost growth with degrees of freedom (band)",
             "Median time (s) to within 5 % of the best-known value, per n_b (3 n_b DoF)."),
+        "additional": ("Fish on a hook, Rubik cube, snap lock: tuned defaults", "One key "
+                       "frame each (hook-fish D: exact reference; cube frame 3: none; snap "
+                       "lock B: the withdrawal sweep's upper bound), iteration budgets with a "
+                       "120 s safety net, seeds 0..n-1; sfx's tuned default (conf/tuned: "
+                       "seed path + refinement) against plain BIT* (~tuned ~tuned_planner). "
+                       "certified: runs with a certified path."),
         "dof": ("Cost growth with degrees of freedom", "Time to a certified bound within "
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
@@ -290,6 +296,10 @@ def main(argv: list[str] | None = None) -> None:
         cases += RM.cases(s)
     if "converge" in only:
         cases += S.cases_converge(s)
+    if "additional" in only:
+        from sfx.bench import additional as A
+
+        cases += A.cases(s.additional_seeds, s.additional_budgets)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -310,6 +320,10 @@ def main(argv: list[str] | None = None) -> None:
     if "converge" in only:
         tabs["converge"] = S.table_converge(rows, s)
         tabs["converge_summary"] = S.converge_summary(tabs["converge"])
+    if "additional" in only:
+        from sfx.bench import additional as A
+
+        tabs["additional"] = A.table(rows)
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

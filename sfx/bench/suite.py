@@ -5,9 +5,11 @@ Sections (``--only``): ``throughput`` (validity checks per second through OMPL),
 same run), ``2d`` (time to 2 % and C-bar on the ellipse benchmark), ``hook`` (frame B at
 10/30/60 s), ``band`` (n_b = 3..9 at 60 s), ``dof`` (time to a fixed error against
 degrees of freedom), ``roadmap`` (the compiled bottleneck roadmap against sfx's
-default and plain BIT*: :mod:`sfx.bench.roadmap`) and ``converge`` (the deformable key
+default and plain BIT*: :mod:`sfx.bench.roadmap`), ``converge`` (the deformable key
 frames: time to within 5 % of the best-known value, per configuration; the measurement
-behind their tuned defaults). Every run is fresh: nothing is read from a result store.
+behind their tuned defaults) and ``additional`` (the tuned defaults of the fish on a hook,
+the cube and the snap lock against plain BIT*, :mod:`sfx.bench.additional`). Every run is
+fresh: nothing is read from a result store.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from sfx.bench.cases import PLAIN, Partial, bound_at, case, run_cases, time_to
 from sfx.config import compose
 from sfx.scenarios import load_scene
 
-SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "roadmap", "converge")
+SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "roadmap", "converge",
+            "additional")
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,9 @@ class Suite:
         ("mask", ("A", "B", "C", "D")), ("fish", ("A", "B", "C", "D")),
         ("band", ("n3", "n4", "n5", "n6", "n7", "n8", "n9")))
     converge_tolerance: float = 0.05
+    additional_seeds: int = 3
+    additional_budgets: dict[str, tuple[int, ...]] | None = None
+    """Iterations per run of sfx.bench.additional (None: its BUDGETS)."""
 
 
 SUITES = {
@@ -74,7 +80,9 @@ SUITES = {
                    roadmap_hook_time=2.0, roadmap_time=2.0, roadmap_random_instances=1,
                    roadmap_band_sizes=(3,), converge_seeds=1,
                    converge_time=2.0, converge_frames=(("mask", ("D",)), ("fish", ("B",)),
-                                                       ("band", ("n3",)))),
+                                                       ("band", ("n3",))),
+                   additional_seeds=1,
+                   additional_budgets={"hookfish": (50,), "cube": (50,), "snaplock": (100,)}),
 }
 
 TARGETS = {
