@@ -31,6 +31,7 @@ BACKENDS: dict[str, str | Factory] = {
     "capsules": "sfx.collision.factories:capsules",
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
+    "polylines": "sfx.collision.polylines:polylines_collision",
 }
 """Backends by config name (``scenario.collision``): an import path or a factory.
 
@@ -41,7 +42,9 @@ BACKENDS: dict[str, str | Factory] = {
   spheres (:mod:`sfx.collision.capsules`);
 * ``frustum``: exact tests of polylines against one vertical
   :class:`~sfx.geometry.Frustum` (:mod:`sfx.collision.frustum`);
-* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`)."""
+* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
+* ``polylines``: exact compiled tests of objects made of capsule polylines (a star of
+  arms) among capsules/spheres/boxes (:mod:`sfx.collision.polylines`)."""
 
 AUTO = ("primitives_rigid", "pybullet", "ellipses")
 """What ``auto`` tries, in order: the compiled kernels for rigid capsule objects (4-8x
