@@ -8,8 +8,8 @@ Its 10 joints bend the arms out of the body's plane, limits +-0.6 rad, no spring
 paper: gravity only): 6 + 10 = 16 DoF, E = sum m_i g z_i.
 
 Obstacles (boxes and capsules, m): ``bowl``, a spherical bowl of inner radius 0.14 m cut at
-55 degrees from its bottom (0.115 m rim radius, 6 cm deep), its 5 mm shell made of 81
-boxes tangent to the inner sphere (a bottom tile and five bands of 16; their faces make a
+55 degrees from its bottom (0.115 m rim radius, 6 cm deep), its 8 mm shell made of 65
+boxes tangent to the inner sphere (a bottom tile and four bands of 16; their faces make a
 polyhedral inner surface no point of which is nearer the sphere's centre than 0.14 m)
 and a rim of 24 capsules (r 4 mm); ``hand``, holding the rim on the bowl's -x side: a
 thumb over the rim, four fingers under it and a palm outside (it moves with the bowl);
@@ -102,7 +102,7 @@ class StarfishScenario(ScenarioConfig):
     link_masses: list[float] = field(default_factory=lambda: [0.012, 0.008])
     limits: list[float] = field(default_factory=lambda: [0.6, 0.6])
     bowl_radius: float = 0.14
-    bowl_thickness: float = 0.005
+    bowl_thickness: float = 0.008
     rim_deg: float = 55.0
     rim_radius: float = 0.004
     palm_height: float = 0.1
@@ -169,11 +169,11 @@ def _frame_quat(x_axis: np.ndarray, z_axis: np.ndarray) -> tuple[float, float, f
 
 
 def bowl_shapes(cfg: StarfishScenario) -> list[Shape]:
-    """The bowl in its frame (origin at the inner bottom, z up): 81 shell boxes tangent to
+    """The bowl in its frame (origin at the inner bottom, z up): 65 shell boxes tangent to
     the inner sphere (centre (0, 0, R)) and 24 rim capsules."""
     r, t = cfg.bowl_radius, cfg.bowl_thickness
     rim = math.radians(cfg.rim_deg)
-    cap, n_bands, n_az = math.radians(5.5), 5, 16
+    cap, n_bands, n_az = math.radians(7.0), 4, 16
     centre = np.array([0.0, 0.0, r])
     mid = r + 0.5 * t
     shapes: list[Shape] = [Box((r * math.tan(cap) * 1.05, r * math.tan(cap) * 1.05, 0.5 * t),
