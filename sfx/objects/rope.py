@@ -183,12 +183,14 @@ class Rope:
         return out
 
     def seed_paths(self, x0: Array, goal: Array, low: Array, high: Array) -> Iterator[Array]:
-        """The scripted escapes (if given, each then to the goal state); then the loop
-        lifted whole to 50, 80 and 98 % of the way to the top of the bounds, carried
+        """The scripted escapes, each then to the goal state, if given; otherwise the
+        loop lifted whole to 50, 80 and 98 % of the way to the top of the bounds, carried
         across above the goal while taking its shape, and lowered into it."""
-        if self.escapes is not None:
-            for path in self.escapes(x0):
-                yield np.vstack([path, goal[None]])
+        scripted = list(self.escapes(x0)) if self.escapes is not None else []
+        for path in scripted:
+            yield np.vstack([path, goal[None]])
+        if scripted:
+            return
         top = float(np.asarray(high).reshape(-1, 3)[:, 2].min())
         z0 = float(self.points(x0)[:, 2].max())
         for frac in (0.5, 0.8, 0.98):

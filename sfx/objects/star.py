@@ -292,12 +292,13 @@ class Star:
         return y
 
     def seed_paths(self, x0: Array, goal: Array, low: Array, high: Array) -> Iterator[Array]:
-        """The scripted escapes (if given, each then to the goal state); then lift
+        """The scripted escapes, each then to the goal state, if given; otherwise lift
         straight up, across above the goal and down into it (:func:`lift_paths`)."""
-        if self.escapes is not None:
-            for path in self.escapes(x0):
-                yield np.vstack([path, goal[None]])
-        yield from lift_paths(x0, goal, 2, float(high[2]))
+        scripted = list(self.escapes(x0)) if self.escapes is not None else []
+        for path in scripted:
+            yield np.vstack([path, goal[None]])
+        if not scripted:
+            yield from lift_paths(x0, goal, 2, float(high[2]))
 
     # ------------------------------------------------------------------ shapes
     def geometry(self) -> RigidParts:

@@ -208,18 +208,19 @@ def make_world(cfg: RadishScenario) -> CollisionWorld:
 class BunchBand(Band):
     """:class:`sfx.objects.Band` whose first seed motions (:meth:`seed_paths`) are the
     scenario's scripted escapes ``escapes(x0)`` (waypoint arrays from x0 into the goal
-    box), each with the goal state appended; then the band's own stretch-and-lift
-    motions. Drawn thin (1.5 mm)."""
+    box), each with the goal state appended; without them the band's own
+    stretch-and-lift motions. Drawn thin (1.5 mm)."""
 
     escapes: Callable[[np.ndarray], Sequence[np.ndarray]] | None = field(
         default=None, compare=False, repr=False)
 
     def seed_paths(self, x0: np.ndarray, goal: np.ndarray, low: np.ndarray,
                    high: np.ndarray) -> Iterator[np.ndarray]:
-        if self.escapes is not None:
-            for path in self.escapes(x0):
-                yield np.vstack([path, goal[None]])
-        yield from super().seed_paths(x0, goal, low, high)
+        scripted = list(self.escapes(x0)) if self.escapes is not None else []
+        for path in scripted:
+            yield np.vstack([path, goal[None]])
+        if not scripted:
+            yield from super().seed_paths(x0, goal, low, high)
 
     def shapes_at(self, x: np.ndarray, radius: float = 0.0015) -> list[list[Shape]]:
         return super().shapes_at(x, radius)

@@ -630,8 +630,23 @@ def _build(cfg: RopeScenario, frame: Frame) -> Scene:
               "scripted_bound": frame.params.get("scripted_bound", math.nan)})
 
 
+def _frame_params(cfg: RopeScenario) -> dict[str, Any]:
+    """The frame parameters: the config's fields and a hash of the gripper's geometry and
+    the escapes' constants (frames follow them)."""
+    import hashlib
+    import json
+
+    from sfx.scenarios.base import frame_fields
+
+    check(cfg)
+    blob = json.dumps([PALM, FINGER_BASES, PHALANGES, FINGER_RADIUS, CLOSE_ANGLES, HOLD_GAP,
+                       R0.tolist(), sorted(ESCAPES)])
+    return frame_fields(cfg) | {"geometry": hashlib.sha256(blob.encode()).hexdigest()[:12]}
+
+
 SPEC = ScenarioSpec(
     name="rope", schema=RopeScenario, make_frames=make_frames, build=_build,
+    frame_params=_frame_params,
     description="tab-scenarios rope: a loop of two blood bags (6 points, 18 DoF) grasped by a "
                 "three-fingered gripper that turns its palm up and closes",
     collision="capsules")

@@ -25,7 +25,7 @@ rim (1.8-4.6 s), and comes to rest level. Each stored state is valid for the pla
 geometry (joints clipped to their limits, the least lift that frees it: param ``lift``).
 Each frame records ``energy`` (J) and ``scripted_bound`` (J): the certified cost (Eq. 4)
 of the scripted escape :func:`escape_path`, the starfish lifted straight up by the least
-height (searched) from which a horizontal move in one of 12 directions carries it out
+height (searched) from which a horizontal move in one of 8 directions carries it out
 over the rim (or off the palm), then lowered outside and into the goal.
 
 Goal (Sec. IV): a 10 cm slab whose top lies 1 cm plus the starfish's reach below the
@@ -67,7 +67,7 @@ __all__ = ["StarfishScenario", "bowl_shapes", "escape_path", "hand_shapes", "mak
 HEADROOM, GOAL_DEPTH, DAMPING, FRICTION = 0.15, 0.1, 2e-4, 0.4
 """Bounds above the obstacles (m); goal slab height (m); joint damping in the simulation
 (N m s/rad, not in the energy); friction coefficient of the starfish."""
-N_DIRECTIONS = 12
+N_DIRECTIONS = 8
 """Horizontal directions the scripted escape tries."""
 
 
@@ -488,7 +488,7 @@ def _edges_free(problem: EscapeProblem, path: np.ndarray) -> bool:
     return all(problem.edge(a, b)[0] for a, b in zip(path[:-1], path[1:], strict=True))
 
 
-def escape_path(problem: EscapeProblem, x0: np.ndarray, tol: float = 0.002,
+def escape_path(problem: EscapeProblem, x0: np.ndarray, tol: float = 0.003,
                 ) -> np.ndarray | None:
     """The scripted escape from ``x0``: lifted straight up by the least height (bisection
     to ``tol`` m, edges checked at the problem's resolution) from which a horizontal move
@@ -610,8 +610,25 @@ def _build(cfg: StarfishScenario, frame: Frame) -> Scene:
               "scripted_bound": frame.params.get("scripted_bound", math.nan)})
 
 
+def _frame_params(cfg: StarfishScenario) -> dict[str, Any]:
+    """The frame parameters: the config's fields and a hash of the code's constants that
+    shape the frames (obstacle shapes, the motion's timing, the simulation's damping and
+    friction, the scripted escape's directions): frames follow them."""
+    import hashlib
+    import json
+
+    from sfx.scenarios.base import frame_fields
+
+    check(cfg)
+    shapes = [repr(s) for s in (*bowl_shapes(cfg), *hand_shapes(cfg), *palm_shapes())]
+    blob = json.dumps([shapes, HEADROOM, GOAL_DEPTH, DAMPING, FRICTION, N_DIRECTIONS, T_END,
+                       LABELS])
+    return frame_fields(cfg) | {"geometry": hashlib.sha256(blob.encode()).hexdigest()[:12]}
+
+
 SPEC = ScenarioSpec(
     name="starfish", schema=StarfishScenario, make_frames=make_frames, build=_build,
+    frame_params=_frame_params,
     description="tab-scenarios starfish: a five-armed starfish (16 DoF) dropped from a "
                 "tilting palm into a bowl that a hand wobbles",
     collision="polylines")
