@@ -36,7 +36,12 @@ SCENARIOS = {
     "bowl": ("-", "phys_time_s", "phys_seeds"),
     "tori": ("-", "tori_time_s", "phys_seeds"),
     "ellipses": ("-", "time_s", "seeds"),
+    "radish": ("radish", None, None),
+    "starfish": ("starfish", None, None),
+    "rope": ("rope", None, None),
 }
+"""(None, None): the budget is the study's (:data:`sfx.studies.additional_deformable.BUDGETS`,
+deterministic iteration budgets with a time safety net)."""
 
 
 def _energies(model) -> tuple[bool, bool]:
@@ -59,13 +64,23 @@ def scenario_row(name: str, profile: str) -> dict:
             dofs = {3 * int(f.params["n_points"]) for f in frames_of(cfg.scenario)}
     finally:
         scene.close()
+    planner, runtime = "BIT*", float(getattr(cfg.profile, t_field)) if t_field else 0.0
+    runs = int(getattr(cfg.profile, n_field)) if n_field else 0
+    spb, iterations = int(cfg.planner.samples_per_batch), "-"
+    if t_field is None:
+        from sfx.studies.additional_deformable import PLANNERS, budget
+
+        b = budget(profile, name)
+        planner = {"bitstar": "BIT*", "rrtstar": "RRT*"}[PLANNERS[name]]
+        runtime, runs = float(b.time_s), int(b.seeds)
+        spb = b.samples_per_batch if planner == "BIT*" else "-"
+        iterations = b.iterations if b.iterations is not None else "-"
     return {
         "scenario": name, "paper": paper_name, "ws_dim": ws,
         "dof": "-".join(str(d) for d in sorted({min(dofs), max(dofs)})),
         "rigid": not model.deformable, "E_g": e_g, "E_e": e_e,
-        "planner": "BIT*", "runtime_s": float(getattr(cfg.profile, t_field)),
-        "runs": int(getattr(cfg.profile, n_field)), "spb": int(cfg.planner.samples_per_batch),
-        "frames": n_frames, "unit": scene.unit,
+        "planner": planner, "runtime_s": runtime, "iterations": iterations,
+        "runs": runs, "spb": spb, "frames": n_frames, "unit": scene.unit,
     }
 
 
