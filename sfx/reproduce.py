@@ -27,6 +27,7 @@ NOTEBOOKS = {
     "band": "The band on the wrist: fig-quan (iv)",
     "qualitative": "Mask and fish: fig-qual",
     "physical": "The physical experiment: fig-phys and the correlation study",
+    "additional_deformable": "Radish, starfish, rope: fig-additional-scenarios (deformable part)",
     "scenarios_table": "The scenarios: tab-scenarios",
 }
 
@@ -151,6 +152,31 @@ def _phys_section(reports: Path, wall: float) -> str:
     ])
 
 
+def _additional_deformable_section(reports: Path, wall: float) -> str:
+    d = reports / "additional_deformable"
+    s = json.loads((d / "summary.json").read_text())
+    lines = [f"Profile `{s['profile']}`; notebook wall time this time {wall:.0f} s; "
+             f"{s['compute_s']:.0f} s of planning in all. Each run starts from the certified "
+             "seed paths (the scenario's scripted escape among them) and spends half of its "
+             "iteration budget lowering the bottleneck; the dashed line is the scripted "
+             "escape's certified bound. The paper's curves are figures only.", ""]
+    for name, v in s["scenarios"].items():
+        keys = ", ".join(f"{k} {e['mean']:.3f} (bound {e['scripted_bound']:.3f})"
+                         for k, e in v["key_frames"].items())
+        lines += [f"- **{name}** ({v['dof']} DoF, {v['planner']}, "
+                  f"{v['iterations'] or v['time_s']} {'iterations' if v['iterations'] else 's'}"
+                  f" per run, seeds {v['seeds']}): {len(v['frames'])} of {v['n_frames']} "
+                  f"frames, {v['runs']} runs, {100 * v['certified_fraction']:.0f} % certified, "
+                  f"escape energy {v['escape_energy_min']:.3f}-{v['escape_energy_max']:.3f} J, "
+                  f"largest spread over seeds {v['seed_spread_max']:.3f} J, "
+                  f"{v['compute_s']:.0f} s of planning; key frames (J): {keys}."]
+    lines += ["", "### tab-scenarios rows", "", _md(d / "tab-scenarios-deformable.md")]
+    for name in s["scenarios"]:
+        lines += _figure("additional_deformable", f"fig-additional-{name}")
+    lines += ["Executed notebook: [additional_deformable.ipynb](additional_deformable.ipynb)"]
+    return "\n".join(lines)
+
+
 def _table_section(reports: Path, wall: float) -> str:
     d = reports / "scenarios_table"
     return "\n".join([
@@ -163,10 +189,11 @@ def _table_section(reports: Path, wall: float) -> str:
 
 SECTIONS = {"gamma": _gamma_section, "fixed_instance": _fixed_section, "hook": _hook_section,
             "band": _band_section, "qualitative": _qual_section, "physical": _phys_section,
+            "additional_deformable": _additional_deformable_section,
             "scenarios_table": _table_section}
 
 
-FRAME_SCENARIOS = ("hook", "band", "mask", "fish", "bowl", "tori")
+FRAME_SCENARIOS = ("hook", "band", "mask", "fish", "bowl", "tori", "radish", "starfish", "rope")
 
 
 def ensure_frames() -> None:
