@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from sfx.bench import deformable as D
 from sfx.bench import suite as S
 from sfx.bench.machine import describe
 from sfx.store import write_atomic
@@ -184,6 +185,7 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                 f"+{s.dof_error:.0%} of the band's reference: sfx's default is the smallest "
                 f"budget of {list(s.dof_budgets) + [s.band_time]} s that reached it (seed 0); "
                 "plain BIT* from its anytime trace. ![dof](dof.png)"),
+        "deformable": ("Radish, starfish, rope", D.CAPTION),
     }
     measured = measured or {}
     for key, (title, cap) in titles.items():
@@ -236,6 +238,8 @@ def main(argv: list[str] | None = None) -> None:
         cases += S.cases_hook(s)
     if only & {"band", "dof"}:
         cases += S.cases_band(s)
+    if "deformable" in only:
+        cases += D.cases(s.name)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -250,6 +254,8 @@ def main(argv: list[str] | None = None) -> None:
     if "dof" in only:
         tabs["dof"] = S.table_dof(rows, s)
         S.plot_dof(tabs["dof"], s, out / "dof.png")
+    if "deformable" in only:
+        tabs["deformable"] = D.table(rows)
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

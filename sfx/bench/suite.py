@@ -22,7 +22,7 @@ from sfx.bench.cases import PLAIN, Partial, bound_at, case, run_cases, time_to
 from sfx.config import compose
 from sfx.scenarios import load_scene
 
-SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof")
+SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "deformable")
 
 
 @dataclass(frozen=True)
@@ -120,6 +120,9 @@ def throughput(s: Suite) -> pd.DataFrame:
             if world is not None:
                 world.close()
         scene.close()
+    from sfx.bench.deformable import throughput_rows
+
+    rows += throughput_rows(s.throughput_states, s.throughput_min_s)
     return pd.DataFrame(rows)
 
 
