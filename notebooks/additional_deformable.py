@@ -52,8 +52,8 @@ for s in ad.SCENARIOS:
 {s: len(r) for s, r in runs.items()}
 
 # %%
-captions = {s: (f"{s}: {len(w['frames'])} of {w['n_frames']} frames (every "
-                f"{budgets[s].frame_step}th and A-D), {w['method']} ({w['planner']}), "
+captions = {s: (f"{s}: {len(w['frames'])} of {w['n_frames']} frames (one in "
+                f"{budgets[s].frame_step} and A-D), {w['method']} ({w['planner']}), "
                 + (f"{w['iterations']} iterations" if w["iterations"] else f"{w['time_s']:g} s")
                 + f" per run, seeds {w['seeds']}") for s, w in what.items()}
 per = {s: ad.per_frame(runs[s]) for s in ad.SCENARIOS}

@@ -61,8 +61,8 @@ class StudyBudget:
 BUDGETS: dict[str, dict[str, StudyBudget]] = {
     "smoke": {"radish": StudyBudget(60, 20.0, 1, 6), "starfish": StudyBudget(40, 20.0, 1, 19),
               "rope": StudyBudget(60, 20.0, 1, 8)},
-    "quick": {"radish": StudyBudget(300, 30.0, 2, 2), "starfish": StudyBudget(200, 30.0, 2, 5),
-              "rope": StudyBudget(300, 30.0, 2, 3)},
+    "quick": {"radish": StudyBudget(300, 30.0, 2, 2), "starfish": StudyBudget(100, 30.0, 2, 8),
+              "rope": StudyBudget(200, 30.0, 2, 4)},
     # tab-scenarios: radish 300 s (runs "-": 5 here), starfish 200 s x 6, rope 200 s x 16
     "paper": {"radish": StudyBudget(None, 300.0, 5, 1, 1000),
               "starfish": StudyBudget(None, 200.0, 6, 1, 2000),

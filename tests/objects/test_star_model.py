@@ -111,11 +111,13 @@ def test_goal_samples_and_perturbations_stay_valid():
     rng = np.random.default_rng(0)
     lo, hi = np.array([-1.0, -1.0, -2.0]), np.array([1.0, 1.0, -1.0])
     g = s.sample_goal(rng, lo, hi)
-    assert s.goal_residual(g) == 0.0 and np.all((g[:3] >= lo) & (g[:3] <= hi))
+    assert s.goal_residual(g) == 0.0
+    assert np.all((g[:3] >= lo) & (g[:3] <= hi))
     x = random_states(s, rng, 1)[0]
     for _ in range(20):
         y = s.perturb(x, 0.01, rng)
-        assert np.all(np.abs(y[7:]) <= 0.6) and abs(np.linalg.norm(y[3:7]) - 1) < 1e-12
+        assert np.all(np.abs(y[7:]) <= 0.6)
+        assert abs(np.linalg.norm(y[3:7]) - 1) < 1e-12
 
 
 def test_bad_values_name_the_field():

@@ -37,19 +37,22 @@ def test_bunch_geometry():
     assert len(caps) == 3 * per
     bulbs = [caps[k * per] for k in range(3)]
     for p0, p1, r in bulbs:  # spheres of 25 mm, centres on a circle at z = 0
-        assert r == 0.025 and np.array_equal(p0, p1) and p0[2] == 0.0
+        assert r == 0.025
+        assert np.array_equal(p0, p1)
+        assert p0[2] == 0.0
     d = [np.linalg.norm(bulbs[i][0] - bulbs[(i + 1) % 3][0]) for i in range(3)]
     np.testing.assert_allclose(d, 2 * 0.025, rtol=1e-12)  # neighbouring bulbs touch
     for k in range(3):
         tail = caps[k * per + 1:(k + 1) * per]
         radii = [r for _, _, r in tail]
-        assert radii[0] == pytest.approx(0.006) and radii[-1] == pytest.approx(0.0015)
+        assert radii[0] == pytest.approx(0.006)
+        assert radii[-1] == pytest.approx(0.0015)
         assert all(a > b for a, b in zip(radii, radii[1:], strict=False))  # tapering
         axis = tail[-1][1] - tail[0][0]
         assert np.linalg.norm(axis) == pytest.approx(0.075)
         tilt = math.degrees(math.acos(-axis[2] / np.linalg.norm(axis)))
         assert tilt == pytest.approx(15.0)  # splayed from the bunch axis
-        for (a, b, _), (c, _, _) in zip(tail[:-1], tail[1:], strict=True):
+        for (_a, b, _), (c, _, _) in zip(tail[:-1], tail[1:], strict=True):
             np.testing.assert_allclose(b, c)  # a continuous axis
     tip = caps[per - 1][1]
     assert np.hypot(tip[0], tip[1]) == pytest.approx(0.025 / math.sin(math.pi / 3)
@@ -68,9 +71,11 @@ def band_energy_by_hand(x, n=6, k=240.0, rest=0.07 / 6):
 
 def test_frames_energy_and_validity(frames):
     assert len(frames) == 12
-    assert frames.labels[0] == "A" and frames.labels[-1] == "D"
+    assert frames.labels[0] == "A"
+    assert frames.labels[-1] == "D"
     model = make_model(CFG)
-    assert model.n_dof == 18 and model.k[0] == pytest.approx(240.0)
+    assert model.n_dof == 18
+    assert model.k[0] == pytest.approx(240.0)
     for f in frames:
         assert f.params["energy"] == pytest.approx(band_energy_by_hand(f.object), rel=1e-12)
         with SPECS["radish"].build(CFG, f) as scene:  # validates the start and the goal
@@ -108,7 +113,8 @@ def test_scripted_bound_falls_towards_the_tips(frames):
     b = np.array([f.params["scripted_bound"] for f in frames])
     assert np.all(np.isfinite(b))
     assert np.all(np.diff(b) < 0)  # the escape energy falls as the band nears the tips
-    assert 0.25 < b[0] < 0.35 and b[-1] < 0.01
+    assert 0.25 < b[0] < 0.35
+    assert b[-1] < 0.01
     # the bound is the band's energy past the tips' widest plane minus its start energy
     for i in (0, 7):
         p = make_problem(CFG, frames[i].object)

@@ -21,6 +21,7 @@ from sfx.scenarios.rope import (
     gripper_pose,
     make_problem,
     scripted_bounds,
+    simulate,
 )
 
 CFG = RopeScenario()
@@ -68,7 +69,14 @@ def test_frames_are_valid_loops_with_their_energy(frames):
             assert scene.problem.model.n_dof == 18
     # the bags hang below the hand; the palm's turn lifts them towards it
     z_bags = [f.object.reshape(6, 3)[[2, 3], 2].mean() for f in frames]
-    assert max(z_bags) < 0.0 and z_bags[-1] > z_bags[0]
+    assert max(z_bags) < 0.0
+    assert z_bags[-1] > z_bags[0]
+
+
+def test_frames_regenerate_deterministically(frames):
+    for (t, q), f in zip(simulate(CFG), frames.frames, strict=True):
+        assert t == pytest.approx(f.params["t"])
+        np.testing.assert_allclose(q.reshape(-1), f.object, atol=1e-9)
 
 
 def test_scripted_escapes_certify_every_frame(frames):

@@ -22,6 +22,7 @@ from sfx.scenarios.starfish import (
     make_problem,
     poses_at,
     scripted_bound,
+    simulate,
 )
 
 CFG = StarfishScenario()
@@ -91,10 +92,25 @@ def test_frames_energy_validity_and_story(frames):
     assert np.all(np.abs(b[:5]) < 1e-9)  # on the level palm: slides off with no lift
     assert np.all((b[8:] > 0.05) & (b[8:] < 0.12))  # in the bowl: lifted over the rim
     z = np.array([f.object[2] for f in frames])
-    assert z[1] > 0.1 and z[-1] < 0.03  # from the palm to the bowl's bottom
+    assert z[1] > 0.1
+    assert z[-1] < 0.03
     e = np.array([f.params["energy"] for f in frames])
     assert np.ptp(e[15:33]) > 0.04  # the wobble lifts and lowers it
     assert poses_at(CFG, 5.4)["bowl"].quat == (0.0, 0.0, 0.0, 1.0)  # level again at the end
+
+
+@pytest.mark.slow
+def test_simulation_regenerates_the_frames(frames):
+    """The pybullet run is deterministic; stored states differ from it only by the lift
+    that removed the simulation's penetrations (and joints clipped to their limits)."""
+    for s, f in zip(simulate(CFG), frames.frames, strict=True):
+        assert s["t"] == pytest.approx(f.params["t"])
+        np.testing.assert_allclose(s["bowl"], f.obstacles["bowl"], atol=1e-9)
+        x = np.array(s["x"])
+        x[2] += f.params["lift"]
+        x[3:7] /= np.linalg.norm(x[3:7])
+        x[7:] = np.clip(x[7:], -0.6, 0.6)
+        np.testing.assert_allclose(x, f.object, atol=1e-9)
 
 
 def test_scripted_bound_is_the_lift(frames):
