@@ -9,8 +9,10 @@
 #   band: 7 n_b x 2 configurations x 1 run x 15 s           = 14 runs x 17 s ~ 2.0 min
 #   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 3 s = 66 x 6.5 s ~ 3.6 min
 #   bowls 12 x 3 runs x 5 s (x 8 s) + tori 4 x 3 runs x 12 s (x 15 s)       ~ 3.9 min
+#   radish + starfish + rope: (8 + 9 + 7 frames) x 2 runs, iteration budgets
+#     (sfx.studies.additional_deformable.BUDGETS; 40-140 s of planning, load-dependent) ~ 1.5 min
 #   notebook and worker start-up, references, key-frame pictures              ~ 2 min
-#   total                                                                    ~ 25 min
+#   total                                                                    ~ 27 min
 defaults: [profile_schema, _self_]
 name: quick
 time_s: 5.0
