@@ -117,8 +117,8 @@ def test_unsupported_shapes_are_refused():
     with pytest.raises(TypeError, match="capsules/spheres/boxes"):
         PrimitiveRigidCollision(world, model)
     assert not isinstance(collision_for(model, world), PrimitiveRigidCollision)
-    with pytest.raises(UnknownName, match="auto, capsules, ellipses, frustum, primitives, "
-                                          "pybullet"):
+    with pytest.raises(UnknownName, match="auto, capsules, ellipses, frustum, polylines, "
+                                          "primitives, pybullet"):
         collision_for(model, world, backend="fcl")
     with pytest.raises(InvalidConfig, match="scenario.collision = 'primitives'.*obstacles capsules/spheres/boxes"):
         collision_for(model, world, backend="primitives")

@@ -13,7 +13,8 @@ from sfx.scenarios import load_scene
 
 def test_unknown_backend_lists_the_valid_names():
     with pytest.raises(UnknownName, match="valid collision backends are: auto, capsules, "
-                                          "ellipses, frustum, primitives, pybullet"):
+                                          "ellipses, frustum, polylines, primitives, "
+                                          "pybullet"):
         make_collision(None, None, "fcl")
 
 
