@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from sfx.bench import deformable as D
 from sfx.bench import roadmap as RM
 from sfx.bench import suite as S
 from sfx.bench.machine import describe
@@ -237,6 +238,7 @@ def write_summary(out: Path, s: S.Suite, machine: dict, tabs: dict, rows: list[d
                              "the lowest worst time) is its tuned default (`conf/tuned/`)."),
         "converge": ("Deformable key frames, per frame", "The rows behind the table above "
                      "(median and worst over seeds of the time to within 5 %)."),
+        "deformable": ("Radish, starfish, rope", D.CAPTION),
     }
     measured = measured or {}
     for key, (title, cap) in titles.items():
@@ -300,6 +302,8 @@ def main(argv: list[str] | None = None) -> None:
         from sfx.bench import additional as A
 
         cases += A.cases(s.additional_seeds, s.additional_budgets)
+    if "deformable" in only:
+        cases += D.cases(s.name)
     rows = []
     if cases:
         done = len(set(partial.rows) & {c["key"] for c in cases})
@@ -324,6 +328,8 @@ def main(argv: list[str] | None = None) -> None:
         from sfx.bench import additional as A
 
         tabs["additional"] = A.table(rows)
+    if "deformable" in only:
+        tabs["deformable"] = D.table(rows)
     reproduce = S.measure_reproduce(ROOT) if a.reproduce else S.reproduce_record(ROOT)
     measured = {k: {"commit": machine["commit"], "date": machine["date"]} for k in tabs}
     if a.only:  # keep the other sections of the last benchmark of this suite

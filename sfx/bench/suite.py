@@ -28,7 +28,7 @@ from sfx.config import compose
 from sfx.scenarios import load_scene
 
 SECTIONS = ("throughput", "ablation", "2d", "hook", "band", "dof", "roadmap", "converge",
-            "additional")
+            "additional", "deformable")
 
 
 @dataclass(frozen=True)
@@ -152,6 +152,9 @@ def throughput(s: Suite) -> pd.DataFrame:
             if world is not None:
                 world.close()
         scene.close()
+    from sfx.bench.deformable import throughput_rows
+
+    rows += throughput_rows(s.throughput_states, s.throughput_min_s)
     return pd.DataFrame(rows)
 
 

@@ -32,6 +32,7 @@ BACKENDS: dict[str, str | Factory] = {
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
     "planar": "sfx.collision.planar:planar_collision",
+    "polylines": "sfx.collision.polylines:polylines_collision",
 }
 """Backends by config name (``scenario.collision``): an import path or a factory.
 
@@ -44,7 +45,9 @@ BACKENDS: dict[str, str | Factory] = {
   :class:`~sfx.geometry.Frustum` (:mod:`sfx.collision.frustum`);
 * ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
 * ``planar``: exact 2D tests of planar models' polygons among prism and box obstacles
-  (:mod:`sfx.collision.planar`)."""
+  (:mod:`sfx.collision.planar`);
+* ``polylines``: exact compiled tests of objects made of capsule polylines (a star of
+  arms) among capsules/spheres/boxes (:mod:`sfx.collision.polylines`)."""
 
 AUTO = ("primitives_rigid", "pybullet", "ellipses")
 """What ``auto`` tries, in order: the compiled kernels for rigid capsule objects (4-8x
