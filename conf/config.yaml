@@ -21,6 +21,10 @@ budget:
   trace_interval_s: 0.05
 
 hydra:
+  job_logging:          # log lines (progress of a run, warnings) on stderr: stdout keeps
+    handlers:           # the one summary line per run
+      console:
+        stream: ext://sys.stderr
   run:
     dir: outputs/${scenario.name}/${estimator.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

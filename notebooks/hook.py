@@ -28,32 +28,36 @@
 
 # %% tags=["parameters"]
 profile = "quick"
-store = "results"
+store = "results"  # relative paths: to the project root, wherever the kernel starts
 out_dir = "reports/hook"
 n_jobs = 2
 progress = True
 
 # %%
-from pathlib import Path
-
 from sfx.config import compose
+from sfx.paths import resolve, shown
 from sfx.reports import write_json, write_table
 from sfx.studies import quantitative as q
+from sfx.studies.budgets import study_budget
 
 prof = compose([f"profile={profile}"]).profile
-out = Path(out_dir)
+budget, b_budget = study_budget(prof, "hook"), study_budget(prof, "hook_b")
+store = str(resolve(store)) if store else store
+out = resolve(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 seeds = list(range(prof.hook_seeds))
 b_seeds = list(range(prof.hook_b_seeds))
 refs = q.frame_references("hook")
-frames = list(range(0, len(refs), prof.hook_frame_step))
 B = int(refs.index[refs["label"] == "B"][0])
-frames = sorted(set(frames) | {B})
+frames = q.hook_frames(prof, len(refs), B)
 keys = {r.label: int(r.frame) for r in refs.itertuples() if r.label}
-cap_ii = (f"hook, {len(frames)} of {len(refs)} frames, {prof.hook_time_s:g} s per run, "
+methods = [(c[1], c[2]) for c in q.HOOK_ESTIMATORS]
+cap_ii = (f"hook, {len(frames)} of {len(refs)} frames, {budget.describe(methods)}; "
           f"seeds {seeds} ({len(seeds)} run(s) per frame and estimator)")
-cap_iii = (f"hook frame B, {prof.hook_b_time_s:g} s per run, seeds {b_seeds} "
-           f"({len(b_seeds)} runs per planner); paper: 300 s x 5 runs (tab), 10 min (iii)")
+cap_iii = (f"hook frame B, {b_budget.describe([(c[1], c[2]) for c in q.HOOK_B_CONFIGS])}; "
+           f"seeds {b_seeds} ({len(b_seeds)} runs per planner); paper: 300 s x 5 runs (tab), "
+           "10 min (iii)")
+print(f"result store: {shown(store) if store else '(none)'}; reports: {shown(out)}")
 print(cap_ii, "|", cap_iii)
 refs[["frame", "label", "reference"]].T
 
@@ -61,12 +65,13 @@ refs[["frame", "label", "reference"]].T
 # ## Figure fig-quan (ii): escape energy over the frames
 
 # %%
-df, _ = q.run_grid("hook", frames, q.HOOK_ESTIMATORS, prof.hook_time_s, seeds, store=store,
+df, _ = q.run_grid("hook", frames, q.HOOK_ESTIMATORS, budget, seeds, store=store,
                    n_jobs=n_jobs, progress=progress)
 df.to_csv(out / "frames_runs.csv", index=False)
 pf = q.per_frame(df)
 write_table(pf, out / "fig-quan-ii", caption=cap_ii + ". mean/std over runs with a "
-            "certified path (J); rel_error_pct of the mean against the exact reference.")
+            "certified path (J; found/runs counts them); rel_error_pct of the mean against "
+            "the exact reference.")
 pf.groupby("method")[["rel_error_pct", "found"]].describe().T
 
 # %%
@@ -79,19 +84,20 @@ ax.figure.savefig(out / "fig-quan-ii.png", dpi=150, bbox_inches="tight")
 # ## Frame B: convergence (fig-quan iii) and planners (tab)
 
 # %%
-dfb, groups = q.run_grid("hook", [B], q.HOOK_B_CONFIGS, prof.hook_b_time_s, b_seeds,
+dfb, groups = q.run_grid("hook", [B], q.HOOK_B_CONFIGS, b_budget, b_seeds,
                          store=store, n_jobs=n_jobs, progress=progress)
 dfb.to_csv(out / "frame_b_runs.csv", index=False)
 tab = q.planner_table(dfb)
 write_table(tab, out / "tab", caption=cap_iii + ". Deviation from the reference "
-            f"({refs.loc[B, 'reference']:.5f} J), mean and std over runs in %; AIT* is "
-            f"{q.NOT_BOUND}: the paper's value only.")
+            f"({refs.loc[B, 'reference']:.5f} J), mean and std over runs in %; found: runs "
+            f"with a certified path; AIT* is {q.NOT_BOUND}: the paper's value only.")
 tab
 
 # %%
 conv = q.convergence_stats({k.split("@")[0]: v for k, v in groups.items()
                             if k.split("@")[0] in ("BIT*", "binary", "conservative",
-                                                    q.BITSTAR_SFX[0])}, prof.hook_b_time_s)
+                                                    q.BITSTAR_SFX[0])},
+                           b_budget.time_s, axis=b_budget.axis)
 conv.to_csv(out / "fig-quan-iii.csv", index=False)
 ax = plots.convergence_band(conv, refs.loc[B, "reference"],
                             caption=cap_iii.split(";")[0] + " (mean, std; where all runs "
@@ -100,11 +106,16 @@ ax.figure.savefig(out / "fig-quan-iii.png", dpi=150, bbox_inches="tight")
 
 # %%
 summary = {
-    "profile": profile, "time_s": prof.hook_time_s, "seeds": seeds, "frames": frames,
-    "b_time_s": prof.hook_b_time_s, "b_seeds": b_seeds, "frame_b": B,
+    "profile": profile, "time_s": budget.time_s, "seeds": seeds, "frames": frames,
+    "budget": {**budget.as_dict(), "text": budget.describe(methods)},
+    "b_budget": {**b_budget.as_dict(),
+                 "text": b_budget.describe([(c[1], c[2]) for c in q.HOOK_B_CONFIGS])},
+    "b_time_s": b_budget.time_s, "b_seeds": b_seeds, "frame_b": B,
     "reference": refs["reference"].tolist(), "n_frames": len(refs),
     "rel_error_pct": pf.groupby("method")["rel_error_pct"].mean().to_dict(),
     "min_rel_error": float(df["rel_error"].min()),
+    "found_fraction": float(df["certified"].mean()),
+    "planning_s": float(df["wall_time_s"].sum() + dfb["wall_time_s"].sum()),
     "tab": tab.to_dict(orient="records"),
 }
 write_json(summary, out / "summary.json")

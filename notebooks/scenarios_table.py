@@ -17,28 +17,30 @@
 #
 # One row per sfx scenario: workspace dimension, DoF (from the model of frame 0; the band
 # has one frame per n_b), rigid or not, the energies (E_g gravity, E_e elastic), planner,
-# runtime per run and runs per frame of the given profile, BIT*'s samples per batch
+# budget per run (runtime_s for wall-clock budgets; iterations: BIT*'s iteration budget
+# where the profile uses iteration budgets) and runs per frame of the given profile, BIT*'s
+# samples per batch
 # (`conf/planner/bitstar.yaml`), number of frames; the paper's column beside it where the
 # paper has the scenario (its `shovel` is our `fish`). The paper's full table follows.
 
 # %% tags=["parameters"]
 profile = "quick"
-store = "results"
+store = "results"  # relative paths: to the project root, wherever the kernel starts
 out_dir = "reports/scenarios_table"
 n_jobs = 2
 progress = True
 
 # %%
-from pathlib import Path
-
+from sfx.paths import resolve
 from sfx.reports import write_json, write_table
 from sfx.studies import scenario_table as st
 
-out = Path(out_dir)
+out = resolve(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 table = st.scenario_table(profile)
 write_table(table, out / "tab-scenarios", caption=f"sfx scenarios at profile `{profile}` "
-            "(runtime_s: s per run; runs: runs per frame), the paper's values as paper_*.")
+            "(runtime_s: s per run for wall-clock budgets; iterations: BIT* iterations per run for "
+            "iteration budgets; runs: runs per frame), the paper's values as paper_*.")
 table
 
 # %%

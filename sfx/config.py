@@ -64,27 +64,41 @@ class BudgetConfig:
 
 @dataclass
 class ProfileConfig:
-    """Budget profile of the studies: runs per point and their seeds, time per run (s).
+    """Budget profile of the studies: runs per point and their seeds, budget per run.
 
     ``time_s``/``seeds``/``instances``: the gamma study; ``fixed_*``: the fixed-instance
-    estimator table; ``hook_*``, ``band_*``, ``qual_*``, ``phys_*``/``tori_*``: the hook,
-    band, mask and fish, and physical-experiment notebooks (``*_seeds``: runs per point,
-    seeds 0..n-1; ``*_frame_step``: every n-th frame).
+    estimator table; ``hook_*`` (``hook_b_*``: frame B), ``band_*``, ``qual_*``,
+    ``phys_*``/``tori_*``: the hook, band, mask and fish, and physical-experiment
+    notebooks (``*_seeds``: runs per point, seeds 0..n-1; ``*_frame_step``: every n-th
+    frame). Budgets follow one convention (:mod:`sfx.studies.budgets`): ``<p>time_s`` is
+    the wall-clock budget per run (s), or the safety net when ``<p>iterations`` (planner
+    iterations per run, by planner name or ``conservative``/``binary``) is set;
+    ``<p>iterations_per_search``: iterations of each RRT search of Algo. 1 and 2.
     """
 
     name: str = "quick"
     time_s: float = 10.0
     seeds: int = 8
     instances: int = 4
+    iterations: dict[str, int] = field(default_factory=dict)
+    """Gamma study: BIT* iterations per run (``bitstar``); empty: ``time_s`` per run."""
+    iterations_per_search: int | None = None
     fixed_time_s: float = 10.0
     fixed_seeds: int = 8
+    fixed_iterations: dict[str, int] = field(default_factory=dict)
+    """Fixed instance: iterations per run by planner / sublevel estimator."""
+    fixed_iterations_per_search: int | None = None
     hook_time_s: float = 5.0
     """Hook frames curve (fig-quan ii): s per run, every ``hook_frame_step``-th frame."""
     hook_seeds: int = 1
     hook_frame_step: int = 1
+    hook_iterations: dict[str, int] = field(default_factory=dict)
+    hook_iterations_per_search: int | None = None
     hook_b_time_s: float = 20.0
     """Hook frame B (fig-quan iii, tab): s per run and runs per planner."""
     hook_b_seeds: int = 3
+    hook_b_iterations: dict[str, int] = field(default_factory=dict)
+    hook_b_iterations_per_search: int | None = None
     band_time_s: float = 20.0
     """Band (fig-quan iv): s per run and runs per n_b."""
     band_seeds: int = 1
@@ -141,10 +155,11 @@ register_configs()
 
 
 def conf_dir() -> str:
-    """Absolute path of the repository's ``conf/`` folder."""
-    from pathlib import Path
+    """Absolute path of the ``conf/`` folder (the checkout's, or the installed package's
+    copy: :func:`sfx.paths.conf_dir`)."""
+    from sfx.paths import conf_dir as _conf_dir
 
-    return str(Path(__file__).resolve().parent.parent / "conf")
+    return str(_conf_dir())
 
 
 def compose(overrides: list[str] | tuple[str, ...] = ()) -> Config:

@@ -184,8 +184,10 @@ def _is_int(s: str) -> bool:
 
 
 def default_frames_dir() -> Path:
-    """The repository's ``data/frames`` folder."""
-    return Path(__file__).resolve().parent.parent / "data" / "frames"
+    """The ``data/frames`` folder (the checkout's, or the installed package's copy)."""
+    from sfx.paths import data_dir
+
+    return data_dir() / "frames"
 
 
 def params_hash(params: Mapping[str, Any]) -> str:

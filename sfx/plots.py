@@ -10,78 +10,188 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.patches import Ellipse
 
+NO_PATH_COLOR = "tab:red"
+
+
+def found_label(label: str, found: int, runs: int) -> str:
+    """A legend entry that counts the runs with a certified path: ``BIT* (7/8 certified)``."""
+    return f"{label} ({found}/{runs} certified)"
+
+
+def mark_no_path(ax: Axes, missing: int, runs: int, loc: str = "lower left",
+                 what: str = "runs") -> None:
+    """Say on the axes how many of ``runs`` found no certified path (nothing if none):
+    their values are infinite and cannot be drawn, so a figure must not hide them."""
+    if missing <= 0:
+        return
+    x, ha = (0.02, "left") if "left" in loc else (0.98, "right")
+    y, va = (0.03, "bottom") if "lower" in loc else (0.97, "top")
+    ax.text(x, y, f"{missing} of {runs} {what}: no certified path (not drawn)",
+            transform=ax.transAxes, ha=ha, va=va, fontsize=7, color=NO_PATH_COLOR,
+            bbox={"facecolor": "white", "edgecolor": NO_PATH_COLOR, "alpha": 0.85,
+                  "boxstyle": "round,pad=0.25"})
+
 
 def ellipse_scene(ax: Axes, ellipses: np.ndarray, path: np.ndarray | None = None,
-                  title: str = "") -> Axes:
-    """Ellipses (orange) in the unit box, an escape path (green), start and goal."""
+                  title: str = "", *, others: Sequence[tuple[np.ndarray, str]] = (),
+                  goal: tuple[float, float, float, float] = (0.98, 0.0, 1.0, 0.02),
+                  legend: bool = False, labels: bool = True) -> Axes:
+    """Ellipses (orange) in the unit box, an escape path (green), start and goal.
+
+    ``others``: more paths ``(path, label)`` drawn dashed (e.g. another strategy);
+    ``goal``: the goal box ``(x0, y0, x1, y1)`` (m). A missing path is said on the axes.
+    Axes in metres (the point mass's position; gravity along -y, E = m g y).
+    """
+    from matplotlib.patches import Rectangle
+
     for cx, cy, rx, ry in np.asarray(ellipses):
         ax.add_patch(Ellipse((cx, cy), 2 * rx, 2 * ry, color="tab:orange", alpha=0.8, lw=0))
+    for k, (q, lbl) in enumerate(others):
+        ax.plot(q[:, 0], q[:, 1], color=("tab:purple", "tab:gray")[k % 2], lw=1.4, ls="--",
+                label=lbl)
     if path is not None:
-        ax.plot(path[:, 0], path[:, 1], color="tab:green", lw=1.8)
-    ax.plot([0], [0], "ko", ms=4)
-    ax.plot([1], [0], "k*", ms=7)
+        ax.plot(path[:, 0], path[:, 1], color="tab:green", lw=1.8, label="sfx path")
+    else:
+        ax.text(0.5, 0.5, "no certified path", transform=ax.transAxes, ha="center",
+                va="center", color=NO_PATH_COLOR, fontsize=9,
+                bbox={"facecolor": "white", "edgecolor": NO_PATH_COLOR, "alpha": 0.85})
+    x0, y0, x1, y1 = goal
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, max(y1 - y0, 0.012), color="tab:blue",
+                           alpha=0.9, lw=0, clip_on=False, zorder=4))
+    ax.plot([0], [0], "ko", ms=5, clip_on=False, zorder=5, label="start")
+    ax.annotate("start", (0, 0), xytext=(3, 5), textcoords="offset points", fontsize=7)
+    ax.annotate("goal", (1, 0), xytext=(-3, 5), textcoords="offset points", fontsize=7,
+                ha="right", color="tab:blue")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
     ax.set_aspect("equal")
-    ax.set_title(title, fontsize=9)
+    if labels:
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.set_ylabel("y (m)  (E = m g y)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.set_title(title, fontsize=8)
+    if legend:
+        ax.legend(fontsize=6, loc="lower center", framealpha=0.9)
     return ax
 
 
 def gamma_curve(table: pd.DataFrame, ax: Axes | None = None, caption: str = "") -> Axes:
     """C-bar vs gamma (figure app-gamma), ours with std bars and the paper's points."""
     ax = ax or plt.subplots(figsize=(4.5, 3.2))[1]
+    runs = int(table["runs"].sum() + table["no_path"].sum()) if "no_path" in table else None
+    label = "sfx (BIT*)"
+    if runs is not None:
+        label = found_label(label, int(table["runs"].sum()), runs)
     ax.errorbar(table["gamma"], table["sfx_mean"], yerr=table["sfx_std"], fmt="o-",
-                capsize=3, label="sfx (BIT*)")
+                capsize=3, label=label)
+    if runs is not None:
+        mark_no_path(ax, int(table["no_path"].sum()), runs, loc="upper left")
     paper = table.dropna(subset=["paper_mean"])
     ax.errorbar(paper["gamma"], paper["paper_mean"], yerr=paper["paper_std"], fmt="s--",
                 capsize=3, color="gray", label="paper")
     ax.set_xscale("symlog", linthresh=1e-4)
-    ax.set_xlabel(r"$\gamma$")
-    ax.set_ylabel(r"$\overline{C}(\hat\sigma^*)$")
+    ax.set_xlabel(r"mixture parameter $\gamma$ (1/m; symlog scale)")
+    ax.set_ylabel(r"normalised cost $\overline{C}(\hat\sigma^*)$ (1)")
     ax.legend(fontsize=8)
     if caption:
-        ax.set_title(caption, fontsize=8)
+        ax.set_title(_wrap(caption, 75), fontsize=8)
     ax.grid(alpha=0.3)
     return ax
 
 
-def scene_grid(scenes: Sequence[tuple[np.ndarray, np.ndarray | None, str]], ncols: int = 3):
-    """A row/grid of ellipse scenes: (ellipses, path, title) each."""
+def scene_grid(scenes: Sequence[tuple], ncols: int = 3, suptitle: str = "",
+               note: str = ""):
+    """A row/grid of ellipse scenes: ``(ellipses, path, title)`` or ``(ellipses, path,
+    title, others)`` each (``others`` as in :func:`ellipse_scene`); ``note`` goes below
+    the panels (wrapped), ``suptitle`` above."""
     n = len(scenes)
     nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows), squeeze=False)
-    for ax, (e, p, t) in zip(axes.ravel(), scenes, strict=False):
-        ellipse_scene(ax, e, p, t)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.3 * ncols, 3.5 * nrows + 0.3),
+                             squeeze=False)
+    for ax, sc in zip(axes.ravel(), scenes, strict=False):
+        e, p, t = sc[:3]
+        others = sc[3] if len(sc) > 3 else ()
+        ellipse_scene(ax, e, p, t, others=others, legend=bool(others))
     for ax in axes.ravel()[n:]:
         ax.axis("off")
+    if suptitle:
+        fig.suptitle(_wrap(suptitle, 40 * ncols), fontsize=9)
     fig.tight_layout()
+    if note:
+        fig.subplots_adjust(bottom=0.11 + 0.028 * _wrap(note, 55 * ncols).count("\n"))
+        fig.text(0.01, 0.01, _wrap(note, 55 * ncols), fontsize=7, va="bottom", ha="left")
     return fig
 
 
-def convergence(runs: dict[str, list], reference: float, time_s: float,
-                ax: Axes | None = None, caption: str = "") -> Axes:
-    """Median (and min-max band) over runs of the best bound vs time, per estimator."""
-    ax = ax or plt.subplots(figsize=(5.5, 3.5))[1]
-    grid = np.linspace(0, time_s, 200)
+def convergence(runs: dict[str, list], reference: float, time_s: float | None = None,
+                ax: Axes | None = None, caption: str = "", *, axis: str = "time_s",
+                grid_bracket: tuple[float, float] | None = None,
+                grid_label: str = "grid (certified bracket)") -> Axes:
+    """Median (line) and min-max band over runs of the best certified bound / reference,
+    per estimator, vs time (``axis="time_s"``, up to ``time_s``) or vs planner iterations
+    (``axis="iterations"``, log scale: each estimator up to its own budget).
+
+    Runs without a path at a point count as infinite (the median is drawn once more than
+    half have one); legends count the runs that ended with a certified path.
+    ``grid_bracket``: the grid estimator's certified [lower, upper] / reference, drawn as
+    a band (it has no anytime trace).
+    """
+    ax = ax or plt.subplots(figsize=(6, 3.8))[1]
+    col = 0 if axis == "time_s" else 1
+    tops, missing, total = [], 0, 0
     for label, results in runs.items():
+        ends = [max([row[col] for row in r.trace]
+                    + ([r.wall_time_s] if col == 0 else [r.iterations])) for r in results]
+        end = float(time_s) if (col == 0 and time_s) else max(ends + [1.0])
+        grid = (np.linspace(0, end, 300) if col == 0
+                else np.unique(np.geomspace(1.0, end, 300)))
         curves = []
         for r in results:
-            t = np.array([row[0] for row in r.trace] + [time_s])
-            c = np.array([row[2] for row in r.trace] + [r.trace[-1][2] if r.trace else np.inf])
+            t = np.array([row[col] for row in r.trace], float)
+            c = np.array([row[2] for row in r.trace], float)
+            if np.isfinite(r.escape_energy):
+                t = np.append(t, max(t[-1] if len(t) else 0.0,
+                                     r.wall_time_s if col == 0 else r.iterations))
+                c = np.append(c, r.escape_energy)
+            if not len(t):
+                curves.append(np.full(len(grid), np.inf))
+                continue
+            c = np.minimum.accumulate(c)
             idx = np.searchsorted(t, grid, side="right") - 1
             curves.append(np.where(idx >= 0, c[np.clip(idx, 0, None)], np.inf) / reference)
         arr = np.array(curves)
+        found = int(sum(np.isfinite(r.escape_energy) for r in results))
+        missing += len(results) - found
+        total += len(results)
         med = np.median(arr, axis=0)
-        line, = ax.plot(grid, med, label=label)
-        ax.fill_between(grid, arr.min(0), arr.max(0), color=line.get_color(), alpha=0.15)
-    ax.axhline(1.0, color="k", lw=0.8, ls="--")
-    ax.set_ylim(0.99, 1.15)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("bound / exact")
-    ax.legend(fontsize=7)
+        med = np.where(np.isfinite(med), med, np.nan)
+        line, = ax.plot(grid, med, label=found_label(label, found, len(results)))
+        lo, hi = arr.min(0), arr.max(0)
+        ok = np.isfinite(hi)
+        ax.fill_between(grid[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.12)
+        if np.isfinite(med).any():
+            tops.append(float(np.nanmax(med)))
+    ax.axhline(1.0, color="k", lw=0.8, ls="--", label="exact value")
+    if grid_bracket is not None:
+        lo_g, hi_g = grid_bracket
+        ax.axhspan(lo_g, hi_g, color="k", alpha=0.25, lw=0,
+                   label=f"{grid_label}: [{lo_g:.4f}, {hi_g:.4f}]")
+    top = max(tops + [1.01])
+    ax.set_ylim(min(0.995, grid_bracket[0] - 0.001) if grid_bracket else 0.995,
+                1.0 + 1.05 * (top - 1.0))
+    if col == 1:
+        ax.set_xscale("log")
+        ax.set_xlabel("planner iterations (log scale; an iteration is one sample or edge of "
+                      "that planner)", fontsize=8)
+    else:
+        ax.set_xlabel("time (s)")
+    ax.set_ylabel("best certified bound / exact value")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+              frameon=False)
+    mark_no_path(ax, missing, total, loc="upper right")
     ax.grid(alpha=0.3)
     if caption:
-        ax.set_title(caption, fontsize=8)
+        ax.set_title(_wrap(caption, 90), fontsize=8)
     return ax
 
 
@@ -97,19 +207,33 @@ def frames_curve(pf: pd.DataFrame, refs: pd.DataFrame | None = None,
                  ref_label: str = "reference") -> Axes:
     """Mean (line) and std band over runs per method vs frame; reference; key frames."""
     ax = ax or plt.subplots(figsize=(6, 3.5))[1]
+    missing, total = 0, 0
     for method, d in pf.groupby("method", sort=False):
-        line, = ax.plot(d["frame"], d["mean"], "o-", ms=3, label=method)
+        label = method
+        if "found" in d and "runs" in d:
+            label = found_label(method, int(d["found"].sum()), int(d["runs"].sum()))
+            missing += int((d["runs"] - d["found"]).sum())
+            total += int(d["runs"].sum())
+        line, = ax.plot(d["frame"], d["mean"], "o-", ms=3, label=label)
         ax.fill_between(d["frame"], d["mean"] - d["std"], d["mean"] + d["std"],
                         color=line.get_color(), alpha=0.2)
+        if "found" in d and "runs" in d:
+            none = d[d["found"] < d["runs"]]
+            if len(none):  # frames where some run of this method found no certified path
+                ax.plot(none["frame"], np.zeros(len(none)), "x", color=line.get_color(),
+                        ms=6, mew=1.5, transform=ax.get_xaxis_transform(), clip_on=False)
     if refs is not None and refs["reference"].notna().any():
         ax.plot(refs["frame"], refs["reference"], "k--", lw=1, label=ref_label)
     for label, i in (keys or {}).items():
         ax.axvline(i, color="gray", lw=0.7, ls=":")
         ax.annotate(label, (i, 1.0), xycoords=("data", "axes fraction"), ha="center",
                     va="bottom", fontsize=8)
-    ax.set_xlabel("frame")
+    ax.set_xlabel("frame (index)")
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
+    if missing:
+        mark_no_path(ax, missing, total, loc="upper left",
+                     what="runs (x on the frame axis)")
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption, 110), fontsize=8, pad=14)
@@ -119,15 +243,31 @@ def frames_curve(pf: pd.DataFrame, refs: pd.DataFrame | None = None,
 def convergence_band(stats: pd.DataFrame, reference: float | None = None,
                      ax: Axes | None = None, ylabel: str = "best escape energy (J)",
                      caption: str = "") -> Axes:
-    """Mean and std over runs of the best cost vs time (where every run has a path)."""
+    """Mean and std over runs of the best cost vs time or planner iterations (the stats'
+    ``time_s`` or ``iterations`` column; drawn where every run has a path). Legends count
+    the runs with a certified path at the end; a method some of whose runs never found one
+    is said on the axes."""
     ax = ax or plt.subplots(figsize=(5.5, 3.5))[1]
+    col = "time_s" if "time_s" in stats else "iterations"
+    missing, total = 0, 0
     for method, d in stats.groupby("method", sort=False):
-        line, = ax.plot(d["time_s"], d["mean"], label=method)
-        ax.fill_between(d["time_s"], d["mean"] - d["std"], d["mean"] + d["std"],
+        last = d.iloc[-1]
+        found, runs = int(last.get("found", 0)), int(last.get("runs", 0))
+        missing += runs - found
+        total += runs
+        line, = ax.plot(d[col], d["mean"], label=found_label(method, found, runs) if runs
+                        else method)
+        ax.fill_between(d[col], d["mean"] - d["std"], d["mean"] + d["std"],
                         color=line.get_color(), alpha=0.2)
     if reference is not None:
         ax.axhline(reference, color="k", lw=0.8, ls="--", label="reference")
-    ax.set_xlabel("time (s)")
+    mark_no_path(ax, missing, total, loc="lower left")
+    if col == "iterations":
+        ax.set_xscale("symlog", linthresh=100)
+        ax.set_xlabel("planner iterations (symlog scale; an iteration is one sample or edge "
+                      "of that planner)", fontsize=8)
+    else:
+        ax.set_xlabel("time (s)")
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sfx import progress
 from sfx.problem import EscapeProblem
 
 WINDOWS = (0, 1, 3, 8, 20)
@@ -160,6 +161,7 @@ def refine_bottleneck(
         if bott < last - 1e-9 * abs(last):
             last = bott
             trace.append((time.perf_counter() - t0, bott - problem.e_start))
+            progress.report(bott - problem.e_start)
         # keep neighbours close: split edges that grew beyond twice the spacing
         for j in range(hi, lo - 2, -1):
             a, b = p[j], p[j + 1]
@@ -172,3 +174,48 @@ def refine_bottleneck(
     bott = max(max(e), max(em)) if em else max(e)
     return Refined(np.asarray(p), float(bott), proposals, accepted, time.perf_counter() - t0,
                    trace)
+
+
+def shorten(problem: EscapeProblem, path: np.ndarray, *, spacing: float | None = None,
+            passes: int = 2) -> tuple[np.ndarray, float]:
+    """A shorter path with the same certified escape energy: ties in the max cost of
+    Eq. 4 broken by length.
+
+    Energy-only planning (gamma = 0) leaves every path below the bottleneck equally good,
+    so a planner's path may wander (and cross itself) wherever the energy stays below
+    C(sigma). This greedy shortcut pass (deterministic) replaces runs of waypoints by the
+    farthest straight edge that is collision-free and stays at or below the path's
+    C(sigma) at the certificate's resolution (:meth:`EscapeProblem.edge`), on the path
+    densified to ``spacing`` (default: 20 x the checking resolution), ``passes`` times.
+
+    Returns
+    -------
+    (path, length) : the shortened path if it certifies with C(sigma) no higher than the
+        original's, else the original; its C-space length (m for points).
+    """
+    from sfx.planning import path_length
+
+    path = np.asarray(path, float)
+    cert = problem.certify(path)
+    if not cert.valid:
+        return path, float(path_length(path))
+    limit = cert.cost
+    spacing = spacing or 20.0 * problem.resolution
+    best = path
+    for _ in range(passes):
+        p = densify(problem, best, spacing)
+        out, i = [p[0]], 0
+        while i < len(p) - 1:
+            j = len(p) - 1
+            while j > i + 1 and not problem.edge(p[i], p[j], limit, dense=True)[0]:
+                j -= 1
+            out.append(p[j])
+            i = j
+        cand = np.asarray(out)
+        c = problem.certify(cand)
+        if not (c.valid and c.cost <= limit + 1e-12 * max(1.0, abs(limit))):
+            break
+        if path_length(cand) >= path_length(best) - 1e-12:
+            break
+        best = cand
+    return best, float(path_length(best))

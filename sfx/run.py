@@ -1,13 +1,16 @@
 """Command line: one escape-energy run per Hydra job.
 
-    python -m sfx.run scenario=ellipses estimator=optimal planner=bitstar budget.time_s=10 seed=0
-    python -m sfx.run -m estimator.gamma=0,0.01,0.1 seed=0,1,2,3      # joblib sweep
-    python -m sfx.run scenario=hook frame=B                            # a frame by label
-    python -m sfx.run scenario=hook frame=all                          # every frame in turn
+    sfx run scenario=ellipses estimator=optimal planner=bitstar budget.time_s=10 seed=0
+    sfx run -m estimator.gamma=0,0.01,0.1 seed=0,1,2,3      # joblib sweep
+    sfx run scenario=hook frame=B                            # a frame by label
+    sfx run scenario=hook frame=all                          # every frame in turn
+    eval "$(sfx run --shell-completion install=bash)"        # tab completion (bash)
 
-Each run writes ``result.json`` and ``path.csv`` into its Hydra output folder, appends
-one row to the result store (``store=results``), and prints one summary line. A run
-whose config is already in the store is skipped (``force=true`` recomputes it).
+(``sfx run`` and ``python -m sfx.run`` are one command.) Each run writes ``result.json`` and ``path.csv``
+into its Hydra output folder, appends one row to the result store (``store=results``),
+and prints one summary line on stdout; the first certified bound and each improvement go
+to stderr (one updating line on a terminal, log lines otherwise). A run whose config is
+already in the store is skipped (``force=true`` recomputes it).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from typing import TYPE_CHECKING
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from sfx.config import Config
+from sfx.config import Config, conf_dir
 from sfx.errors import InvalidConfig, SfxError
 from sfx.estimators import Budget, estimate
 from sfx.result import EscapeResult
@@ -68,15 +71,36 @@ def resolve_frame(cfg: Config, frames: FrameSet | None = None) -> Config:
     return replace(cfg, frame=fs.index_of(cfg.frame))
 
 
-def run_frames(cfg: Config, output_dir: str | Path | None = None) -> list[EscapeResult]:
+def run_label(cfg: Config, frame_label: str = "") -> str:
+    """What a run is, for messages: ``hook[13 B] optimal/bitstar seed=0``."""
+    est = cfg.estimator.name
+    planner = (cfg.planner.name if est == "optimal"
+               else getattr(cfg.estimator, "planner", None))
+    label = f" {frame_label}" if frame_label else ""
+    return (f"{cfg.scenario.name}[{cfg.frame}{label}] {est}"
+            f"{'/' + planner if planner else ''} seed={cfg.seed}")
+
+
+def run_frames(cfg: Config, output_dir: str | Path | None = None,
+               show_progress: bool = False) -> list[EscapeResult]:
     """Run every frame selected by ``cfg.frame`` (an index, a label or ``all``); the frame
-    table is read once."""
+    table is read once. ``show_progress``: report each run's first certified bound and
+    its improvements on stderr (:class:`sfx.progress.BoundLine`)."""
+    from sfx.progress import BoundLine, reporting
+
     fs = frames_of(cfg.scenario, cfg.frames_dir)
     indices = list(range(len(fs))) if cfg.frame == "all" else [fs.index_of(cfg.frame)]
     out = []
     for i in indices:
         sub = None if output_dir is None or len(indices) == 1 else Path(output_dir) / f"frame{i}"
-        out.append(run(replace(cfg, frame=i), sub if sub is not None else output_dir, fs))
+        one = replace(cfg, frame=i)
+        line = BoundLine(run_label(one, fs[i].label)) if show_progress else None
+        try:
+            with reporting(line):
+                out.append(run(one, sub if sub is not None else output_dir, fs))
+        finally:
+            if line is not None:
+                line.close()
     return out
 
 
@@ -105,12 +129,17 @@ def run(cfg: Config, output_dir: str | Path | None = None,
     result = replace(result, scenario=cfg.scenario.name, config=config_dict(cfg), config_hash=key,
                      frame_label=scene.frame.label, reference=scene.reference,
                      energy_scale=scene.energy_scale, unit=scene.unit)
+    name = run_label(cfg, scene.frame.label)
     if result.lower_bound_kind == "probabilistic":
-        log.warning("lower bound %.6g is probabilistic (binary search's e-), not certified",
-                    result.lower_bound)
+        log.info("%s: lower bound %.6g J is probabilistic (binary search's e-), not "
+                 "certified", name, result.lower_bound)
     if not result.certified and math.isfinite(result.planner_cost):
-        log.warning("the planner's path (cost %.6g) failed certification: %s",
-                    result.planner_cost, result.certificate_note)
+        log.warning("%s: the planner's path (cost %.6g J) failed certification: %s",
+                    name, result.planner_cost, result.certificate_note)
+    if cfg.budget.iterations is not None and result.wall_time_s >= cfg.budget.time_s:
+        log.warning("%s: the time limit (budget.time_s = %g s) ended the run before its "
+                    "iteration budget (%d): its result depends on the machine's speed",
+                    name, cfg.budget.time_s, cfg.budget.iterations)
     _write_outputs(result, output_dir)
     if store is not None:
         store.put(result)
@@ -205,14 +234,17 @@ def unknown_key(args: list[str]) -> InvalidConfig | None:
     return None
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra.main(version_base="1.3", config_path=conf_dir(), config_name="config")
 def main(dcfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
 
+    hc = HydraConfig.get()
     cfg: Config = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
-    cfg = absolute_store(cfg, HydraConfig.get().runtime.cwd)
+    cfg = absolute_store(cfg, hc.runtime.cwd)
     try:
-        results = run_frames(cfg, HydraConfig.get().runtime.output_dir)
+        results = run_frames(cfg, hc.runtime.output_dir,
+                             show_progress=hc.mode != RunMode.MULTIRUN)
     except SfxError as err:
         sys.stderr.write(f"error: {err}\n")
         sys.exit(2)
@@ -221,32 +253,69 @@ def main(dcfg: DictConfig) -> None:
     sys.stdout.flush()
 
 
-def help_text(overrides: list[str]) -> str:
-    """``--help``: usage, the config groups and the composed config (Hydra's own app help
-    lists the groups by composing each one, ~1 s; here they are read off ``conf/``)."""
+GROUPS = ("scenario", "estimator", "planner", "profile", "hydra/launcher")
+"""The config groups a run is composed from (``conf/config.yaml``'s defaults)."""
+
+_FLAGS_WITH_VALUE = {"--shell-completion", "-sc", "--config-path", "-cp", "--config-name",
+                     "-cn", "--config-dir", "-cd", "--cfg", "-c", "--package", "-p",
+                     "--info", "-i", "--experimental-rerun"}
+"""Hydra's flags that take the next word as their value."""
+
+
+def help_text(overrides: list[str], prog: str = "sfx run") -> str:
+    """``--help``: usage, the config groups a run uses and the composed config (Hydra's own
+    app help lists the groups by composing each one, ~1 s, and the schemas with them;
+    here they are read off ``conf/``)."""
     from sfx.config import compose_dict, config_groups
 
-    groups = "\n".join(f"{g}: {', '.join(opts)}" for g, opts in config_groups().items()
-                       if not g.startswith("hydra"))
+    found = config_groups()
+    groups = "\n".join(f"  {g}: {', '.join(found[g])}" for g in GROUPS if g in found)
     cfg = OmegaConf.to_yaml(compose_dict(overrides))
-    return (f"{__doc__.strip()}\n\n== Configuration groups ==\nCompose your configuration "
-            f"from those groups (group=option)\n\n{groups}\n\n== Config ==\nOverride "
-            f"anything in the config (foo.bar=value)\n\n{cfg}\nHydra's flags and groups: "
-            "python -m sfx.run --hydra-help\n")
+    doc = __doc__.strip().replace("    sfx run", f"    {prog}").replace(
+        "$(sfx run", f"$({prog}")
+    return (f"{doc}\n\n== Configuration groups ==\nCompose your configuration from those "
+            f"groups (group=option)\n\n{groups}\n\nconf/tuned/<scenario>_<estimator>.yaml "
+            "and conf/tuned_planner/<scenario>_<planner>.yaml are merged when they exist "
+            "(`~tuned ~tuned_planner` leaves them out).\n\n== Config ==\nOverride anything "
+            f"in the config (foo.bar=value)\n\n{cfg}\n== Flags ==\n  -m, --multirun    "
+            "sweep (comma-separated values; joblib on every core)\n  --cfg job         "
+            "print the composed config and exit\n  -sc, --shell-completion install=bash  "
+            f"tab completion: eval \"$({prog} -sc install=bash)\"\n  --hydra-help      "
+            "Hydra's own flags\n")
 
 
-def cli() -> None:
-    """``python -m sfx.run``: a misspelled key fails with the valid keys, then Hydra runs."""
-    args = sys.argv[1:]
+def overrides_of(args: list[str]) -> list[str]:
+    """The config overrides of a command line: Hydra's flags and their values left out."""
+    out, skip = [], False
+    for a in args:
+        if skip:
+            skip = False
+            continue
+        if a in _FLAGS_WITH_VALUE:
+            skip = True
+            continue
+        if a.startswith("-"):
+            continue
+        out.append(a)
+    return out
+
+
+def cli(argv: list[str] | None = None, prog: str = "sfx run") -> None:
+    """``sfx run`` / ``python -m sfx.run``: a misspelled key fails with the valid keys,
+    then Hydra runs (tab completion and Hydra's flags go to Hydra unchecked)."""
+    args = sys.argv[1:] if argv is None else list(argv)
     if "--help" in args or "-h" in args:
-        sys.stdout.write(help_text([a for a in args if not a.startswith("-")]))
+        sys.stdout.write(help_text(overrides_of(args), prog))
         return
-    err = unknown_key(args)
-    if err is not None:
-        sys.stderr.write(f"error: {err}\n")
-        sys.exit(2)
+    if not any(a.split("=")[0] in (*_OTHER_CONFIG, "-sc", "--shell-completion",
+                                   "--hydra-help", "--info", "-i") for a in args):
+        err = unknown_key(overrides_of(args))
+        if err is not None:
+            sys.stderr.write(f"error: {err}\n")
+            sys.exit(2)
+    sys.argv = [sys.argv[0], *args]
     main()
 
 
 if __name__ == "__main__":
-    cli()
+    cli(prog="python -m sfx.run")

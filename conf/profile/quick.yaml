@@ -1,4 +1,10 @@
-# Default of `nox -s reproduce`: every figure on a 2-core machine in <= 30 min wall.
+# Default of `nox -s reproduce`. The studies of gamma, the fixed instance and the hook run
+# on iteration budgets (`<p>iterations`, sfx.studies.budgets): the same commit gives the
+# same tables on any machine of this kind and under any load; `<p>time_s` is then only the
+# safety net (generous: it must never bind). Iteration counts are sized from rates
+# measured on the 2-core machine (idle): BIT* ~30k iterations/s on the ellipses, ~800/s
+# on the hook; RRT* ~2.5k/s (ellipses), ~2.5k/s (hook); the RRT of the conservative and
+# binary searches ~50k/s (ellipses), ~8k/s (hook).
 # Budget plan, from an empty result store: wall = runs x (budget + overhead) / 2 cores.
 # Overhead per run (measured): ~1 s (scene, dense certification); ~3 s more for seeded
 # runs (the certified seed path is computed outside budget.time_s; the fish's certification
@@ -13,16 +19,25 @@
 #   total                                                                    ~ 25 min
 defaults: [profile_schema, _self_]
 name: quick
-time_s: 5.0
+time_s: 60.0            # safety net; gamma: 9 gammas x 4 instances x 2 seeds BIT* runs
 seeds: 2
 instances: 4
-fixed_time_s: 10.0
+iterations: {bitstar: 60000}          # ~2 s per run
+fixed_time_s: 60.0      # safety net; 5 estimators x 8 seeds
 fixed_seeds: 8
-hook_time_s: 4.0
+fixed_iterations: {bitstar: 60000, rrtstar: 6000, informed_rrtstar: 6000,
+                   conservative: 100000, binary: 100000}    # ~2-3 s per run
+fixed_iterations_per_search: 10000
+hook_time_s: 60.0       # safety net; 27 frames x 3 estimators x 1 run
 hook_seeds: 1
 hook_frame_step: 1
-hook_b_time_s: 15.0
+hook_iterations: {bitstar: 1500, conservative: 8000, binary: 8000}   # ~2 s per run
+hook_iterations_per_search: 2000
+hook_b_time_s: 120.0    # safety net; frame B: 7 configurations x 3 runs
 hook_b_seeds: 3
+hook_b_iterations: {bitstar: 5000, rrtstar: 12000, informed_rrtstar: 12000,
+                    sorrtstar: 12000, conservative: 30000, binary: 30000}  # ~5 s per run
+hook_b_iterations_per_search: 3000
 band_time_s: 15.0
 band_seeds: 1
 qual_time_s: 3.0

@@ -1,16 +1,25 @@
 # Seconds: used by the tests (every notebook in a few seconds of planning).
 defaults: [profile_schema, _self_]
 name: smoke
-time_s: 3.0
+time_s: 30.0            # safety net of the iteration budgets below
 seeds: 1
 instances: 2
-fixed_time_s: 2.0
+iterations: {bitstar: 20000}
+fixed_time_s: 30.0
 fixed_seeds: 2
-hook_time_s: 1.0        # s per run; frames 0, 13 (B), 26
+fixed_iterations: {bitstar: 20000, rrtstar: 2000, informed_rrtstar: 2000,
+                   conservative: 30000, binary: 30000}
+fixed_iterations_per_search: 5000
+hook_time_s: 30.0       # frames 0, 13 (B), 26
 hook_seeds: 1
 hook_frame_step: 13
-hook_b_time_s: 1.0      # s per run, frame B, 7 configurations
+hook_iterations: {bitstar: 300, conservative: 3000, binary: 3000}
+hook_iterations_per_search: 1000
+hook_b_time_s: 30.0     # frame B, 7 configurations
 hook_b_seeds: 1
+hook_b_iterations: {bitstar: 300, rrtstar: 1000, informed_rrtstar: 1000, sorrtstar: 1000,
+                    conservative: 3000, binary: 3000}
+hook_b_iterations_per_search: 1000
 band_time_s: 1.0        # s per run, 7 frames x 2 configurations
 band_seeds: 1
 qual_time_s: 1.0        # s per run; every 22nd frame and A-D (mask 5, fish 7 frames)

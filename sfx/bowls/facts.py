@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from sfx.errors import InvalidData
+from sfx.paths import data_dir
 
-FACTS_FILE = (Path(__file__).resolve().parents[2] / "data" / "recorded"
-              / "physical_experiment_geometry.csv")
+FACTS_FILE = data_dir() / "recorded" / "physical_experiment_geometry.csv"
 BOWLS = ("S", "M", "L")
 OBJECTS = ("tennis_ball", "tape_roll", "glue_stick", "banana")
 TORI = ("torus_45", "torus_60", "torus_90", "torus_120")

@@ -270,7 +270,9 @@ def load_config(name: str = "default", overrides: list[str] | tuple[str, ...] = 
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    root = Path(conf_dir) if conf_dir is not None else Path(__file__).resolve().parents[2] / "conf"
+    from sfx.paths import conf_dir as default_conf
+
+    root = Path(conf_dir) if conf_dir is not None else default_conf()
     names = sorted(p.stem for p in (root / "perturbation").glob("*.yaml"))
     if name not in names:
         from sfx.errors import UnknownName

@@ -134,7 +134,9 @@ def _refined(problem: EscapeProblem, path, time_s: float, iterations: int | None
     t_ref = wall
     wall += ref.wall_time_s
     if new.valid and (not cert.valid or new.cost < cert.cost):
-        its = trace[-1][1] if trace else 0
+        # the refinement's proposals count as iterations: the trace's iteration column
+        # then covers the whole run (convergence plots on an iteration axis)
+        its = (trace[-1][1] if trace else 0) + ref.proposals
         trace.append((wall, its, new.cost))
         best = bounds[-1][1] if bounds else math.inf
         bounds.extend((t_ref + t, c) for t, c in ref.trace if c < best and c >= new.cost)

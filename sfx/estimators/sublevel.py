@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from sfx import progress
 from sfx.errors import InvalidConfig
 from sfx.estimators.base import Budget
 from sfx.planning import Counters, PlannerSettings, planner_spec
@@ -89,6 +90,7 @@ class SublevelSearch:
 
     def record(self, best: float) -> None:
         self.trace.append((self.elapsed(), self.iterations, best))
+        progress.report(best, self.iterations)  # (reporters show improvements only)
 
 
 def below(e: float) -> float:

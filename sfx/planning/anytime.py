@@ -22,6 +22,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sfx import progress
 from sfx.errors import InvalidConfig
 from sfx.planning.ompl_setup import OmplSetup, PlanImpl, PlannerOverrun
 from sfx.planning.registry import (
@@ -80,6 +81,7 @@ class AnytimeRun:
             self.best = c
             self.trace.append((0.0, 0, c))
             self.bound_trace.append((0.0, c))
+            progress.report(c, 0)
             if self.prune:
                 self.setup.set_energy_limit(min(self.energy_limit, c))
 
@@ -94,6 +96,7 @@ class AnytimeRun:
             if cost < self.kept_cost:
                 self.kept_path, self.kept_cost = path, cost
                 self.bound_trace.append((time.perf_counter() - self.t0, cost))
+                progress.report(cost, self.n)
 
     def record(self, now: float) -> bool:
         """Trace the planner's best cost; True when it improved (then, with pruning, the

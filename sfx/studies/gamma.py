@@ -13,6 +13,8 @@ import numpy as np
 import pandas as pd
 
 from sfx.result import EscapeResult
+from sfx.scenarios.ellipses import FIXED_INSTANCE
+from sfx.studies.budgets import StudyBudget, as_budget
 from sfx.studies.runner import run_many
 
 GAMMAS = (0.0, 1e-4, 1e-3, 1e-2, 0.05, 0.1, 0.2, 0.5, 1.0)
@@ -32,11 +34,17 @@ def instance_overrides(instance: int) -> list[str]:
     return ["scenario=ellipses", "scenario.instance=random", f"scenario.instance_seed={instance}"]
 
 
+BELOW_MIDDLE = (0.5, 1.0, 0.05, 0.12)
+"""An ellipse closing the gap above the fixed instance's middle ellipse (its top is at
+y = 0.9): with it, every escape path passes below the middle ellipse, the strategy of the
+paper's gamma = 1 panel ("a compromise"), and the planner finds the best path of that kind."""
+
+
 def reference_energies(
     instances: Sequence[int], *, cells: int = 800, store: str = "results", n_jobs: int = 2,
     progress: bool = True,
 ) -> pd.DataFrame:
-    """e* of each instance from the grid estimator: certified [lower, upper]."""
+    """e* of each instance from the grid estimator: certified [lower, upper] (J)."""
     res = run_many(
         [[*instance_overrides(i), "estimator=grid", f"estimator.cells={cells}",
           f"store={store}"] for i in instances],
@@ -48,48 +56,55 @@ def reference_energies(
     )
 
 
+def run_overrides(instance: int, gamma: float, seed: int, budget: StudyBudget | float, *,
+                  planner: str = "bitstar", planner_overrides: Sequence[str] = (),
+                  store: str = "results") -> list[str]:
+    """The overrides of one BIT* run of the study (``instance`` -1: the fixed one)."""
+    return [*instance_overrides(instance), "estimator=optimal", f"estimator.gamma={gamma}",
+            f"planner={planner}", *planner_overrides,
+            *as_budget(budget, "gamma").overrides("optimal", planner), f"seed={seed}",
+            f"store={store}"]
+
+
 def run_gamma_study(
     gammas: Sequence[float] = GAMMAS,
     instances: Sequence[int] = (0, 1, 2, 3),
     seeds: Sequence[int] = (0, 1),
     *,
-    time_s: float = 10.0,
+    budget: StudyBudget | float = 10.0,
     planner: str = "bitstar",
     planner_overrides: Sequence[str] = (),
     store: str = "results",
     n_jobs: int = 2,
     progress: bool = True,
 ) -> pd.DataFrame:
-    """One row per (gamma, instance, seed): C_e, C_l, C-bar and the run's facts."""
+    """One row per (gamma, instance, seed): C_e, C_l, C-bar and the run's facts.
+
+    ``budget``: the study's :class:`~sfx.studies.budgets.StudyBudget` (iteration budgets:
+    deterministic), or seconds per run.
+    """
     refs = reference_energies(instances, store=store, n_jobs=n_jobs, progress=progress)
-    keys, overrides = [], []
-    for g in gammas:
-        for i in instances:
-            for s in seeds:
-                keys.append((g, i, s))
-                overrides.append([
-                    *instance_overrides(i), "estimator=optimal", f"estimator.gamma={g}",
-                    f"planner={planner}", *planner_overrides, f"budget.time_s={time_s}",
-                    f"seed={s}", f"store={store}",
-                ])
-    res = run_many(overrides, n_jobs=n_jobs, progress=progress, desc="gamma runs")
-    rows = []
+    keys = [(g, i, s) for g in gammas for i in instances for s in seeds]
+    res = run_many([run_overrides(i, g, s, budget, planner=planner,
+                                  planner_overrides=planner_overrides, store=store)
+                    for g, i, s in keys], n_jobs=n_jobs, progress=progress, desc="gamma runs")
     e_star = dict(zip(refs["instance"], refs["e_star"], strict=True))
     e_low = dict(zip(refs["instance"], refs["e_star_lower"], strict=True))
-    for (g, i, s), r in zip(keys, res, strict=True):
-        rows.append(_row(g, i, s, r, e_star[i], e_low[i]))
-    return pd.DataFrame(rows)
+    return pd.DataFrame([_row(g, i, s, r, e_star[i], e_low[i])
+                         for (g, i, s), r in zip(keys, res, strict=True)])
 
 
 def _row(gamma: float, instance: int, seed: int, r: EscapeResult, e_star: float,
          e_star_lower: float) -> dict:
     c_e = r.escape_energy
     c_l = r.path_length if r.path_length is not None else np.inf
+    budget = r.config.get("budget", {})
     return {
         "gamma": gamma, "instance": instance, "seed": seed, "C_e": c_e, "C_l": c_l,
-        "e_star": e_star, "e_star_lower": e_star_lower, "C_bar": (c_e + gamma * c_l) / e_star, "certified": r.certified,
-        "time_s": r.config.get("budget", {}).get("time_s"), "wall_time_s": r.wall_time_s,
-        "planner": r.planner,
+        "e_star": e_star, "e_star_lower": e_star_lower, "C_bar": (c_e + gamma * c_l) / e_star,
+        "certified": r.certified, "iterations": r.iterations,
+        "budget_iterations": budget.get("iterations"), "time_s": budget.get("time_s"),
+        "wall_time_s": r.wall_time_s, "planner": r.planner, "config_hash": r.config_hash,
     }
 
 
@@ -97,7 +112,7 @@ def gamma_table(df: pd.DataFrame) -> pd.DataFrame:
     """C-bar mean and std per gamma, with the paper's values beside ours (tab-gamma).
 
     Mean and std are over the runs that found a certified path (``runs``); ``no_path``
-    counts those that found none within the budget.
+    counts those that found none within the budget (C-bar = inf, left out of the mean).
     """
     finite = df[np.isfinite(df["C_bar"])]
     t = finite.groupby("gamma")["C_bar"].agg(["mean", "std", "count"])
@@ -110,14 +125,54 @@ def gamma_table(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def fixed_instance_paths(
-    gammas: Sequence[float] = (0.0, 1.0, 10.0), *, seed: int = 0, time_s: float = 10.0,
-    planner: str = "bitstar", store: str = "results", n_jobs: int = 2, progress: bool = True,
+    gammas: Sequence[float] = (0.0, 1.0, 10.0), *, seed: int = 0,
+    budget: StudyBudget | float = 10.0, planner: str = "bitstar", store: str = "results",
+    n_jobs: int = 2, progress: bool = True, below_middle: bool = False,
 ) -> dict[float, EscapeResult]:
-    """BIT* paths on the fixed instance for figure app-varying-gammas."""
-    res = run_many(
-        [[*instance_overrides(-1), "estimator=optimal", f"estimator.gamma={g}",
-          f"planner={planner}", f"budget.time_s={time_s}", f"seed={seed}", f"store={store}"]
-         for g in gammas],
-        n_jobs=n_jobs, progress=progress, desc="fixed-instance paths",
-    )
+    """BIT* paths on the fixed instance for figure app-varying-gammas; ``below_middle``:
+    with the gap above the middle ellipse closed (:data:`BELOW_MIDDLE`), the best path of
+    the paper's gamma = 1 strategy."""
+    scenario: list[str] = []
+    if below_middle:
+        rows = [*FIXED_INSTANCE, BELOW_MIDDLE]
+        scenario = ["scenario.instance=given",
+                    "scenario.ellipses=[" + ",".join(f"[{','.join(map(str, e))}]"
+                                                     for e in rows) + "]"]
+    res = run_many([[*run_overrides(-1, g, seed, budget, planner=planner, store=store),
+                     *scenario] for g in gammas],
+                   n_jobs=n_jobs, progress=progress,
+                   desc="paths below the middle ellipse" if below_middle else "fixed-instance paths")
     return dict(zip(gammas, res, strict=True))
+
+
+def tidy_path(result: EscapeResult, overrides: Sequence[str] = ("scenario=ellipses",
+                                                               "scenario.instance=fixed")):
+    """The certified path of ``result`` shortened with its escape energy kept (ties in the
+    max energy broken by length: :func:`sfx.refine.shorten`), and its new length; the
+    path as it is when there is none or shortening does not certify."""
+    from sfx.config import compose
+    from sfx.refine import shorten
+    from sfx.scenarios import load_scene
+
+    if result.path is None:
+        return None, None
+    scene = load_scene(compose(list(overrides)).scenario, 0)
+    try:
+        return shorten(scene.problem, result.path)
+    finally:
+        scene.close()
+
+
+FIGURE_GAMMAS = (0.0, 1.0, 10.0)
+"""The gamma values of figure app-varying-gammas."""
+
+
+def planned_runs(profile: str) -> int:
+    """Runs the gamma notebook asks for at ``profile`` (stored ones included): the grid
+    references, the study, the figure's paths (and the two below the middle ellipse),
+    and the gamma = 0 paths of figure app-varying-obstacles."""
+    from sfx.studies.budgets import profile_config
+
+    prof = profile_config(profile)
+    return (prof.instances + len(GAMMAS) * prof.instances * prof.seeds
+            + len(FIGURE_GAMMAS) + 2 + prof.instances)

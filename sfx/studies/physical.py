@@ -17,6 +17,7 @@ import pandas as pd
 from scipy import stats
 
 from sfx.errors import InvalidData
+from sfx.paths import data_dir
 
 OBJECTS = ("ball", "glue", "banana", "tape")
 TORI = ("torus_cut_45", "torus_cut_60", "torus_cut_90", "torus_cut_120")
@@ -28,7 +29,7 @@ TRIAL_COLUMNS = ("object", "tool", "trial", "perturbation_level")
 PAPER_COLUMNS = ("paper_normalized_escape_energy_dm_mean",
                  "paper_normalized_escape_energy_dm_std")
 
-DEFAULT_FILE = Path(__file__).resolve().parents[2] / "data" / "recorded" / "perturbation_levels.csv"
+DEFAULT_FILE = data_dir() / "recorded" / "perturbation_levels.csv"
 
 
 def load_perturbation_levels(path: str | Path = DEFAULT_FILE) -> pd.DataFrame:

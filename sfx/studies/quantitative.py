@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from sfx.result import EscapeResult
+from sfx.studies.budgets import StudyBudget
 from sfx.studies.runner import run_many
 from sfx.studies.scenarios import overrides, row
 
@@ -44,15 +45,25 @@ PAPER_TAB: dict[str, tuple[float, float]] = {
 NOT_BOUND = "not available in the OMPL Python bindings"
 
 
+def grid_overrides(scenario: str, frames: Sequence[int], configs: Sequence[Configuration],
+                   time_s: float | StudyBudget, seeds: Sequence[int], store: str = "results"
+                   ) -> list[list[str]]:
+    """The overrides of every run of :func:`run_grid`, in its order."""
+    return [overrides(scenario, f, c[1], c[2], time_s, s, store, c[3])
+            for c in configs for f in frames for s in seeds]
+
+
 def run_grid(
-    scenario: str, frames: Sequence[int], configs: Sequence[Configuration], time_s: float,
-    seeds: Sequence[int], *, store: str = "results", n_jobs: int = 2, progress: bool = True,
+    scenario: str, frames: Sequence[int], configs: Sequence[Configuration],
+    time_s: float | StudyBudget, seeds: Sequence[int], *, store: str = "results",
+    n_jobs: int = 2, progress: bool = True,
 ) -> tuple[pd.DataFrame, dict[str, list[EscapeResult]]]:
     """Every (configuration, frame, seed): the tidy rows (with ``method``) and the results
-    by ``"<method>@<frame>"`` (for anytime traces)."""
+    by ``"<method>@<frame>"`` (for anytime traces). ``time_s``: seconds per run, or the
+    study's :class:`~sfx.studies.budgets.StudyBudget` (iteration budgets)."""
     keys = [(c, f, s) for c in configs for f in frames for s in seeds]
-    res = run_many([overrides(scenario, f, c[1], c[2], time_s, s, store, c[3])
-                    for c, f, s in keys], n_jobs=n_jobs, progress=progress, desc=scenario)
+    res = run_many(grid_overrides(scenario, frames, configs, time_s, seeds, store),
+                   n_jobs=n_jobs, progress=progress, desc=scenario)
     rows, groups = [], {}
     for (c, f, _), r in zip(keys, res, strict=True):
         rows.append({"method": c[0], **row(r)})
@@ -91,16 +102,23 @@ def per_frame(df: pd.DataFrame, value: str = "escape_energy") -> pd.DataFrame:
 
 
 def trace_matrix(results: Sequence[EscapeResult], grid: np.ndarray,
-                 scale: float = 1.0) -> np.ndarray:
-    """Best cost of each run at the times of ``grid`` (inf before its first path) / scale."""
+                 scale: float = 1.0, axis: str = "time_s") -> np.ndarray:
+    """Best cost of each run at the points of ``grid`` (inf before its first path) / scale.
+
+    ``axis``: ``time_s`` (grid in seconds) or ``iterations`` (grid in planner iterations:
+    deterministic with iteration budgets). The run's certified value closes its trace at
+    its wall time or last iteration.
+    """
+    col = 0 if axis == "time_s" else 1
     out = np.full((len(results), len(grid)), np.inf)
     for i, r in enumerate(results):
         if not r.trace:
             continue
-        t = np.array([row_[0] for row_ in r.trace])
-        c = np.array([row_[2] for row_ in r.trace])
+        t = np.array([row_[col] for row_ in r.trace], float)
+        c = np.array([row_[2] for row_ in r.trace], float)
         if math.isfinite(r.escape_energy):  # the certified value closes the trace
-            t, c = np.append(t, r.wall_time_s), np.append(c, r.escape_energy)
+            end = r.wall_time_s if col == 0 else max(float(t[-1]), float(r.iterations))
+            t, c = np.append(t, end), np.append(c, r.escape_energy)
         c = np.minimum.accumulate(c)
         idx = np.searchsorted(t, grid, side="right") - 1
         out[i] = np.where(idx >= 0, c[np.clip(idx, 0, None)], np.inf) / scale
@@ -108,17 +126,26 @@ def trace_matrix(results: Sequence[EscapeResult], grid: np.ndarray,
 
 
 def convergence_stats(groups: dict[str, Sequence[EscapeResult]], time_s: float,
-                      scale: float = 1.0, n: int = 100) -> pd.DataFrame:
-    """Mean and std over runs of the best cost vs time, where every run has a path."""
-    grid = np.linspace(0.0, time_s, n)
+                      scale: float = 1.0, n: int = 100, axis: str = "time_s") -> pd.DataFrame:
+    """Mean and std over runs of the best cost vs time (``axis="time_s"``, up to
+    ``time_s`` seconds) or vs planner iterations (``axis="iterations"``, up to the
+    largest iteration count of the runs; ``time_s`` unused), where every run has a path;
+    ``found``/``runs``: runs with a path at that point, runs in all."""
+    if axis == "iterations":
+        top = max((max([row_[1] for row_ in r.trace] + [r.iterations]) for rs in groups.values()
+                   for r in rs), default=1)
+        grid = np.linspace(0.0, float(top), n)
+    else:
+        grid = np.linspace(0.0, time_s, n)
+    col = "time_s" if axis == "time_s" else "iterations"
     rows = []
     for label, results in groups.items():
-        m = trace_matrix(results, grid, scale)
+        m = trace_matrix(results, grid, scale, axis)
         all_found = np.isfinite(m).all(axis=0)
         with np.errstate(invalid="ignore"):
             mean = np.where(all_found, m.mean(axis=0), np.nan)
             std = np.where(all_found, m.std(axis=0), np.nan)
-        rows += [{"method": label, "time_s": t, "mean": a, "std": b,
+        rows += [{"method": label, col: t, "mean": a, "std": b,
                   "found": int(np.isfinite(m[:, k]).sum()), "runs": len(results)}
                  for k, (t, a, b) in enumerate(zip(grid, mean, std, strict=True))]
     return pd.DataFrame(rows)
@@ -157,3 +184,20 @@ def band_table(df: pd.DataFrame) -> pd.DataFrame:
                                    strict=True)]
     out["paper_error_pct"] = "figure only"
     return out.reset_index(drop=True)
+
+
+def hook_frames(profile: str | object, n_frames: int = 27, b_index: int = 13) -> list[int]:
+    """The frames of the hook curve at a profile: every ``hook_frame_step``-th and B."""
+    from sfx.studies.budgets import profile_config
+
+    prof = profile_config(profile)
+    return sorted(set(range(0, n_frames, prof.hook_frame_step)) | {b_index})
+
+
+def planned_hook_runs(profile: str) -> int:
+    """Runs the hook notebook asks for at ``profile``: the frames curve and frame B."""
+    from sfx.studies.budgets import profile_config
+
+    prof = profile_config(profile)
+    return (len(hook_frames(prof)) * len(HOOK_ESTIMATORS) * prof.hook_seeds
+            + len(HOOK_B_CONFIGS) * prof.hook_b_seeds)

@@ -1,10 +1,18 @@
-"""Run many configs through the result store, in parallel processes, resumably."""
+"""Run many configs through the result store, in parallel processes, resumably.
+
+When the environment variable ``SFX_PROGRESS`` names a file, :func:`run_many` appends
+one JSON line per batch (``{"event": "batch", "desc", "total", "stored", "keys"}``) and
+one per finished run (``{"event": "done", "key", "wall_time_s"}``): ``sfx reproduce``
+reads it to show a progress bar per notebook while the notebook runs in its kernel.
+"""
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 from collections.abc import Sequence
+from pathlib import Path
 
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
@@ -14,6 +22,17 @@ from sfx.result import EscapeResult
 from sfx.store import ResultStore, config_key
 
 log = logging.getLogger(__name__)
+
+PROGRESS_ENV = "SFX_PROGRESS"
+"""Environment variable: the file :func:`run_many` reports its progress to."""
+
+
+def _channel(event: dict) -> None:
+    path = os.environ.get(PROGRESS_ENV)
+    if not path:
+        return
+    with Path(path).open("a") as f:  # one short line per write: appends stay whole
+        f.write(json.dumps(event) + "\n")
 
 
 def _run_one(cfg: Config) -> EscapeResult:
@@ -51,6 +70,9 @@ def run_many(
             todo.append(i)
     log.info("%d of %d runs stored already; running %d", len(cfgs) - len(todo), len(cfgs),
              len(todo))
+    _channel({"event": "batch", "desc": desc, "total": len(cfgs),
+              "stored": len(cfgs) - len(todo),
+              "keys": [config_key(c) for c in cfgs if c.store]})
     if todo:
         gen = Parallel(n_jobs=n_jobs, return_as="generator")(
             delayed(_run_one)(cfgs[i]) for i in todo
@@ -59,4 +81,6 @@ def run_many(
         for i, res in zip(todo, tqdm(gen, total=len(todo), desc=desc, disable=off),
                           strict=True):
             results[i] = res
+            _channel({"event": "done", "key": res.config_hash,
+                      "wall_time_s": res.wall_time_s})
     return results  # type: ignore[return-value]

@@ -27,15 +27,16 @@ PAPER = {
     "lock": dict(ws_dim=2, dof=4, rigid=False, E_g=False, E_e=True, planner="BIT*",
                  runtime_s=200, runs="-", spb=1000),
 }
-# our scenario -> (the paper's column, profile fields of its runtime and runs)
+# our scenario -> (the paper's column, the study whose budget it shows
+# (sfx.studies.budgets), the profile field of its runs)
 SCENARIOS = {
-    "hook": ("hook", "hook_time_s", "hook_seeds"),
-    "band": ("-", "band_time_s", "band_seeds"),
-    "mask": ("mask", "qual_time_s", "qual_seeds"),
-    "fish": ("shovel", "qual_time_s", "qual_seeds"),
-    "bowl": ("-", "phys_time_s", "phys_seeds"),
-    "tori": ("-", "tori_time_s", "phys_seeds"),
-    "ellipses": ("-", "time_s", "seeds"),
+    "hook": ("hook", "hook", "hook_seeds"),
+    "band": ("-", "band", "band_seeds"),
+    "mask": ("mask", "qual", "qual_seeds"),
+    "fish": ("shovel", "qual", "qual_seeds"),
+    "bowl": ("-", "phys", "phys_seeds"),
+    "tori": ("-", "tori", "phys_seeds"),
+    "ellipses": ("-", "gamma", "seeds"),
 }
 
 
@@ -46,8 +47,11 @@ def _energies(model) -> tuple[bool, bool]:
 
 def scenario_row(name: str, profile: str) -> dict:
     """One column of ``tab-scenarios`` for sfx scenario ``name`` at ``profile``."""
+    from sfx.studies.budgets import study_budget
+
     cfg = compose([f"scenario={name}", f"profile={profile}"])
-    paper_name, t_field, n_field = SCENARIOS[name]
+    paper_name, study, n_field = SCENARIOS[name]
+    budget = study_budget(cfg.profile, study)
     scene = load_scene(cfg.scenario, 0)
     try:
         model = scene.problem.model
@@ -63,7 +67,10 @@ def scenario_row(name: str, profile: str) -> dict:
         "scenario": name, "paper": paper_name, "ws_dim": ws,
         "dof": "-".join(str(d) for d in sorted({min(dofs), max(dofs)})),
         "rigid": not model.deformable, "E_g": e_g, "E_e": e_e,
-        "planner": "BIT*", "runtime_s": float(getattr(cfg.profile, t_field)),
+        "planner": "BIT*",
+        "runtime_s": "-" if budget.deterministic else float(budget.time_s),
+        "iterations": (budget.run_iterations("optimal", "bitstar") if budget.deterministic
+                       else "-"),
         "runs": int(getattr(cfg.profile, n_field)), "spb": int(cfg.planner.samples_per_batch),
         "frames": n_frames, "unit": scene.unit,
     }

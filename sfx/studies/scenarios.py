@@ -21,13 +21,19 @@ import numpy as np
 import pandas as pd
 
 from sfx.result import EscapeResult
+from sfx.studies.budgets import StudyBudget
 from sfx.studies.runner import run_many
 
 
-def overrides(scenario: str, frame: int, estimator: str, planner: str, time_s: float,
-              seed: int, store: str, extra: Sequence[str] = ()) -> list[str]:
-    o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}",
-         f"budget.time_s={time_s}", f"seed={seed}", f"store={store}"]
+def overrides(scenario: str, frame: int, estimator: str, planner: str,
+              time_s: float | StudyBudget, seed: int, store: str,
+              extra: Sequence[str] = ()) -> list[str]:
+    """The overrides of one run; ``time_s``: seconds per run or a study's
+    :class:`~sfx.studies.budgets.StudyBudget` (iteration budgets)."""
+    budget = (time_s.overrides(estimator, planner) if isinstance(time_s, StudyBudget)
+              else [f"budget.time_s={time_s}"])
+    o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}", *budget,
+         f"seed={seed}", f"store={store}"]
     o.append(f"planner={planner}" if estimator == "optimal" else f"estimator.planner={planner}")
     return o + list(extra)
 
@@ -48,7 +54,8 @@ def row(r: EscapeResult) -> dict:
         "lower_bound": np.nan if r.lower_bound is None else r.lower_bound,
         "lower_bound_kind": r.lower_bound_kind or "-",
         "first_solution_s": first_solution_s(r), "wall_time_s": r.wall_time_s,
-        "validity_checks": r.n_validity_checks,
+        "iterations": r.iterations, "validity_checks": r.n_validity_checks,
+        "config_hash": r.config_hash,
     }
 
 
