@@ -54,8 +54,15 @@ settings) into "planners" (the settings are the planner's common properties). Pr
 ``certified BOOLEAN``, ``iterations INTEGER``, ``lower bound REAL``, ``motion checks
 INTEGER``, ``planner cost REAL``, ``seed INTEGER``, ``solved BOOLEAN``, ``status ENUM``
 (OMPL's planner status: exact solution or timeout), ``time REAL`` (wall time, s),
-``validity checks INTEGER``; and the anytime trace as progress properties (``best cost
-REAL``, ``iterations INTEGER``, ``time REAL``). The experiment's header records the
+``validity checks INTEGER`` (states checked: the validity checker's calls, the end state
+of every motion check, which OMPL's motion validators check too, and the certificate's
+checks; RRT-type planners check new states through motions only); and the anytime
+progress (``best cost REAL``: the best certified bound so far, J; ``iterations INTEGER``:
+the planner iterations last recorded; ``time REAL``, s), sampled every
+``budget.trace_interval_s`` (OMPL's benchmarks sample every 0.05 s) from the first
+certified bound to the end of the run, so that no sample is NULL (Planner Arena's
+progress view fails on NULL values); a run without a certified path has no progress
+rows. The experiment's header records the
 largest time budget, the number of runs of the largest planner, the total wall time, and
 the smallest seed (each run's own seed is a property); sfx records no host name and no
 memory limit (``UNKNOWN``, 0 MB), and the date is the export's.
@@ -238,8 +245,52 @@ def _run_values(r: EscapeResult) -> dict[str, float | int | bool | None]:
         "lower bound": r.lower_bound, "motion checks": r.n_motion_checks,
         "planner cost": r.planner_cost, "seed": r.seed, "solved": r.found,
         "status": _EXACT if r.found else _TIMEOUT, "time": r.wall_time_s,
-        "validity checks": r.n_validity_checks,
+        "validity checks": validity_checks(r),
     }
+
+
+def validity_checks(r: EscapeResult) -> int:
+    """States checked in a run, as OMPL counts them: the validity checker's calls plus the
+    end state of every motion check (RRT, RRT* and their kin validate new states through
+    ``checkMotion`` only, so the checker alone saw just the goal samples)."""
+    return int(r.n_validity_checks) + int(r.n_motion_checks)
+
+
+def progress_samples(r: EscapeResult, interval_s: float | None = None
+                     ) -> list[tuple[float, float, int]]:
+    """Rows ``(time_s, best certified bound, iterations)`` every ``interval_s`` (default:
+    the run's ``budget.trace_interval_s``) from the first certified bound to the end of
+    the run (one row at the end for a run shorter than that); none without a bound.
+
+    The bound is the certified one (``bound_trace``, closed by ``escape_energy``); the
+    iterations are the planner's last recorded count at that time (the anytime trace).
+    """
+    if interval_s is None:
+        interval_s = float((r.config or {}).get("budget", {}).get("trace_interval_s", 0.05))
+    bounds = [(float(t), float(c)) for t, c in r.bound_trace if math.isfinite(c)]
+    if not bounds:
+        bounds = [(float(t), float(c)) for t, _, c in r.trace if math.isfinite(c)]
+    end = float(r.wall_time_s)
+    if math.isfinite(r.escape_energy):
+        bounds.append((max(end, bounds[-1][0] if bounds else end), float(r.escape_energy)))
+    if not bounds:
+        return []
+    bounds.sort()
+    end = max(end, bounds[-1][0])
+    t_b = np.array([b[0] for b in bounds])
+    c_b = np.minimum.accumulate(np.array([b[1] for b in bounds]))
+    t_i = np.array([float(t) for t, _, _ in r.trace] + [end])
+    n_i = np.array([int(it) for _, it, _ in r.trace] + [int(r.iterations)])
+    order = np.argsort(t_i, kind="stable")
+    t_i, n_i = t_i[order], np.maximum.accumulate(n_i[order])
+    k0, k1 = math.ceil(t_b[0] / interval_s - 1e-9), math.floor(end / interval_s + 1e-9)
+    times = [round(k * interval_s, 9) for k in range(k0, k1 + 1)] or [end]
+    rows = []
+    for t in times:
+        cb = c_b[max(0, int(np.searchsorted(t_b, t + 1e-12, side="right")) - 1)]
+        j = int(np.searchsorted(t_i, t + 1e-12, side="right")) - 1
+        rows.append((float(t), float(cb), int(n_i[j]) if j >= 0 else 0))
+    return rows
 
 
 def settings_of(r: EscapeResult) -> list[str]:
@@ -287,12 +338,9 @@ def group_planners(results: Sequence[EscapeResult]) -> dict[str, list[EscapeResu
 
 
 def _progress_line(r: EscapeResult) -> str:
-    samples, last_t = [], -math.inf
-    for t, it, c in r.trace:
-        if float(t) <= last_t:  # the progress table's key is (run, time)
-            continue
-        last_t = float(t)
-        values = {"best cost": c, "iterations": int(it), "time": float(t)}
+    samples = []
+    for t, c, it in progress_samples(r):  # unique times: the table's key is (run, time)
+        values = {"best cost": c, "iterations": it, "time": t}
         samples.append("".join(_num(values[n]) + "," for n, _ in PROGRESS_PROPERTIES) + ";")
     return "".join(samples)
 

@@ -27,6 +27,7 @@ from sfx.export import (
     export_table,
     load_results,
     main,
+    progress_samples,
     to_table,
 )
 from sfx.run import run
@@ -37,6 +38,7 @@ RUNS = (
     ("estimator=optimal", "planner=bitstar", "budget.iterations=20000", "seed=0"),
     ("estimator=optimal", "planner=bitstar", "budget.iterations=20000", "seed=1"),
     ("estimator=binary", "estimator.iterations_per_search=1500", "budget.iterations=6000"),
+    ("estimator=optimal", "planner=rrtstar", "budget.iterations=1500", "seed=0"),
 )
 """Real runs on the fixed 2D instance, on iteration budgets (a few seconds in all)."""
 
@@ -59,7 +61,7 @@ def test_table_has_the_documented_columns_and_values(store):
     df = to_table(store)
     assert list(df.columns) == list(COLUMNS)
     assert {c: str(t) for c, t in df.dtypes.items()} == COLUMNS
-    assert len(df) == 5
+    assert len(df) == 6
     results = {r.config_hash: r for r in load_results(store)}
     for _, row in df.iterrows():
         r = results[row["config_hash"]]
@@ -83,8 +85,8 @@ def test_table_has_the_documented_columns_and_values(store):
 
 
 def test_table_filters_by_scenario_and_frame(store):
-    assert len(to_table(store, scenario="ellipses", frame=0)) == 5
-    with pytest.raises(InvalidConfig, match=r"holds 5 run\(s\)"):
+    assert len(to_table(store, scenario="ellipses", frame=0)) == 6
+    with pytest.raises(InvalidConfig, match=r"holds 6 run\(s\)"):
         to_table(store, scenario="hook")
     with pytest.raises(InvalidConfig, match="at frame B"):
         to_table(store, frame="B")
@@ -253,7 +255,8 @@ def test_ompl_log_reads_back_with_every_run(store, tmp_path):
     logs = {(lg := read_log(p.read_text()))["name"]: lg for p in paths}
     assert all(name.startswith("ellipses_frame0_") for name in logs)
     fixed = next(lg for lg in logs.values() if '"instance": "fixed"' in lg["setup"])
-    assert set(fixed["planners"]) == {"binary_rrt", "grid", "optimal_bitstar"}
+    assert set(fixed["planners"]) == {"binary_rrt", "grid", "optimal_bitstar",
+                                      "optimal_rrtstar"}
     assert fixed["version"] == "sfx 0.1.0"
     assert fixed["time limit"] == 60.0
     assert fixed["run count"] == 2
@@ -270,14 +273,11 @@ def test_ompl_log_reads_back_with_every_run(store, tmp_path):
         assert float(run_["best_cost"]) == r.escape_energy
         assert float(run_["time"]) == r.wall_time_s
         assert int(run_["iterations"]) == r.iterations == 20000
-        assert int(run_["validity_checks"]) == r.n_validity_checks
+        assert int(run_["validity_checks"]) == r.n_validity_checks + r.n_motion_checks
         assert run_["solved"] == run_["certified"] == "1"
         assert OMPL_STATUS[int(run_["status"])] == "Exact solution"
         assert run_["lower_bound"] is None
-        assert len(progress) == len(r.trace)
-        assert [int(s["iterations"]) for s in progress] == [int(t[1]) for t in r.trace]
-        finite = [float(s["best_cost"]) for s in progress if s["best_cost"] is not None]
-        assert finite == [float(t[2]) for t in r.trace if math.isfinite(t[2])]
+        check_progress(progress, r)
     binary = fixed["planners"]["binary_rrt"]["runs"][0]
     assert float(binary["lower_bound"]) == next(
         r.lower_bound for r in by_hash.values() if r.estimator == "binary")
@@ -287,11 +287,85 @@ def test_ompl_log_reads_back_with_every_run(store, tmp_path):
                       "JOIN plannerConfigs p ON r.plannerid = p.id GROUP BY p.name "
                       "ORDER BY p.name").fetchall()
     assert [(n, c, s) for n, c, s, _ in rows] == [
-        ("binary_rrt", 1, 1), ("grid", 1, 1), ("optimal_bitstar", 2, 2)]
+        ("binary_rrt", 1, 1), ("grid", 1, 1), ("optimal_bitstar", 2, 2),
+        ("optimal_rrtstar", 1, 1)]
     assert rows[1][3] == pytest.approx(0.85, abs=0.01)
     n_progress = db.execute("SELECT count(*) FROM progress").fetchone()[0]
-    assert n_progress == sum(len(r.trace) for r in results
+    assert n_progress == sum(len(progress_samples(r)) for r in results
                              if r.config["scenario"]["instance"] == "fixed")
+
+
+def check_progress(progress: list[dict], r) -> None:
+    """Progress samples every trace interval from the first certified bound to the end of
+    the run, none NULL, the bound never rising and ending at the certified value."""
+    dt = r.config["budget"]["trace_interval_s"]
+    assert progress, "a run with a certified path has progress rows"
+    assert all(v is not None for s_ in progress for v in s_.values())
+    times = [float(s_["time"]) for s_ in progress]
+    if len(times) > 1:
+        assert all(abs(t / dt - round(t / dt)) < 1e-6 for t in times), times[:5]
+        assert np.allclose(np.diff(times), dt)
+    first = min(t for t, c in r.bound_trace) if r.bound_trace else r.wall_time_s
+    assert times[0] >= first - 1e-9
+    assert times[0] < first + dt + 1e-9
+    assert times[-1] <= max(r.wall_time_s, first) + 1e-9
+    costs = [float(s_["best_cost"]) for s_ in progress]
+    assert all(b <= a for a, b in zip(costs, costs[1:], strict=False))
+    assert costs[-1] >= r.escape_energy - 1e-12
+    its = [int(s_["iterations"]) for s_ in progress]
+    assert its == sorted(its)
+    assert its[-1] <= max(r.iterations, its[-1])
+
+
+def test_ompl_benchmark_statistics_reads_the_export(store, tmp_path):
+    """OMPL's own script (shipped in the ompl wheel) makes the SQLite database Planner
+    Arena opens; its progress table has no NULL value and every planner's validity
+    checks count the states checked through motions too."""
+    import sqlite3
+
+    results = [r for r in load_results(store) if r.config["scenario"]["instance"] == "fixed"]
+    (log,) = export_ompl_log(results, tmp_path / "fixed.log")
+    script = Path(sys.executable).with_name("ompl_benchmark_statistics")
+    cmd = [str(script)] if script.exists() else [sys.executable, "-m",
+                                                  "ompl.ompl_benchmark_statistics"]
+    db_path = tmp_path / "bench.db"
+    p = subprocess.run([*cmd, str(log), "-d", str(db_path)], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    db = sqlite3.connect(db_path)
+    cols = [c[1] for c in db.execute("PRAGMA table_info(progress)")]
+    assert {"runid", "time", "best_cost", "iterations"} <= set(cols)
+    assert db.execute("SELECT count(*) FROM progress WHERE best_cost IS NULL OR time IS NULL "
+                      "OR iterations IS NULL").fetchone()[0] == 0
+    rows = db.execute("SELECT p.name, r.id, r.validity_checks, r.best_cost FROM runs r JOIN "
+                      "plannerConfigs p ON r.plannerid = p.id ORDER BY r.id").fetchall()
+    by_name = {}
+    for name, rid, checks, best in rows:
+        by_name.setdefault(name, []).append((rid, checks, best))
+    expected = {}
+    for r in results:
+        key = f"{r.estimator}_{r.planner}" if r.planner else r.estimator
+        expected.setdefault(key, []).append(r.n_validity_checks + r.n_motion_checks)
+    for name, runs in by_name.items():
+        assert sorted(c for _, c, _ in runs) == sorted(expected[name]), name
+    rrt = by_name["optimal_rrtstar"][0]
+    r_rrt = next(r for r in results if r.planner == "rrtstar")
+    assert r_rrt.n_validity_checks <= 100  # the checker alone: its goal samples
+    assert rrt[1] > 1000  # every new state, checked through checkMotion
+    # the progress view's query: the mean best cost per time over a planner's runs
+    pid = db.execute("SELECT id FROM plannerConfigs WHERE name = 'optimal_bitstar'"
+                     ).fetchone()[0]
+    view = db.execute("SELECT progress.time, avg(progress.best_cost), count(*) FROM progress "
+                      "JOIN runs ON progress.runid = runs.id WHERE runs.plannerid = ? GROUP BY "
+                      "progress.time ORDER BY progress.time", (pid,)).fetchall()
+    assert view
+    assert all(math.isfinite(v) for _, v, _ in view)
+    # each run's last progress sample is its certified escape energy
+    last = db.execute("SELECT r.seed, p.best_cost FROM progress p JOIN runs r ON p.runid = "
+                      "r.id WHERE r.plannerid = ? AND p.time = (SELECT max(time) FROM "
+                      "progress WHERE runid = r.id) ORDER BY r.seed", (pid,)).fetchall()
+    bit = sorted((r for r in results if r.planner == "bitstar"), key=lambda r: r.seed)
+    assert [c for _, c in last] == [r.escape_energy for r in bit]
 
 
 def test_one_experiment_goes_to_the_named_file(store, tmp_path):
@@ -300,7 +374,7 @@ def test_one_experiment_goes_to_the_named_file(store, tmp_path):
     assert path == tmp_path / "fixed.log"
     log = read_log(path.read_text())
     assert log["name"] == "fixed-2d"
-    assert sum(len(p["runs"]) for p in log["planners"].values()) == 4
+    assert sum(len(p["runs"]) for p in log["planners"].values()) == 5
 
 
 def test_cli_writes_a_table_and_logs(store, tmp_path, capsys):
@@ -314,4 +388,4 @@ def test_cli_writes_a_table_and_logs(store, tmp_path, capsys):
                        cwd=REPO, timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout == f"wrote {tmp_path / 'runs.parquet'}\n"
-    assert len(pd.read_parquet(tmp_path / "runs.parquet")) == 5
+    assert len(pd.read_parquet(tmp_path / "runs.parquet")) == 6

@@ -75,12 +75,16 @@ def test_wheel_installed_outside_the_repository_runs_scenarios(wheel, tmp_path):
     assert p.returncode == 0, p.stderr
     line = p.stdout.strip().splitlines()[-1]
     assert line.startswith("hook[13 B] optimal/bitstar seed=0: escape_energy=")
-    assert "(certified)" in line and "reference=0.0994" in line
+    assert "(certified)" in line
+    assert "reference=0.0994" in line
     assert list((work / "store" / "hook").glob("*.json"))
     p = call("run", "estimator=grid", "estimator.cells=200", "store=")
-    assert p.returncode == 0 and "escape_energy=0.85" in p.stdout, p.stderr
+    assert p.returncode == 0, p.stderr
+    assert "escape_energy=0.85" in p.stdout
     p = call("run", "--help")
-    assert p.returncode == 0 and "scenario: band" in p.stdout and "_schema" not in p.stdout
+    assert p.returncode == 0
+    assert "scenario: band" in p.stdout
+    assert "_schema" not in p.stdout
     assert (venv / "share" / "jupyter" / "lab" / "settings" / "overrides.json").exists()
 
 
@@ -96,7 +100,8 @@ def test_console_script_lists_its_commands_and_refuses_unknown_ones():
     for cmd in ("run", "reproduce", "export", "frames"):
         assert f"  {cmd} " in p.stdout
     p = _sfx("plan")
-    assert p.returncode == 2 and "unknown command 'plan'" in p.stderr
+    assert p.returncode == 2
+    assert "unknown command 'plan'" in p.stderr
 
 
 def test_run_help_lists_real_options_only():
