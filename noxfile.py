@@ -1,6 +1,6 @@
 """Sessions: ``nox -s tests`` (fast default), ``tests_slow`` (the slow cases; CI runs both), ``lint``
 (ruff, mypy --strict on sfx/objects and sfx/collision), ``frames``, ``reproduce``,
-``bench``, ``notebooks``."""
+``bench``, ``notebooks``, ``lab`` (JupyterLab), ``browser_check``."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def lint(session: nox.Session) -> None:
     sfx/collision; pyproject's [tool.mypy]). mypy reads the sources: numpy and numba are
     the only runtime packages it needs (their types)."""
     session.install("ruff>=0.5", "mypy>=1.10", "numpy>=1.26", "numba>=0.59")
-    session.run("ruff", "check", "sfx", "tests", "notebooks", "noxfile.py")
+    session.run("ruff", "check", "sfx", "tests", "notebooks", "scripts", "noxfile.py")
     session.run("mypy", "--strict")
 
 
@@ -46,9 +46,28 @@ def frames(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def reproduce(session: nox.Session) -> None:
-    """Regenerate reports/ (profile quick; ``nox -s reproduce -- --profile paper``)."""
+    """Regenerate reports/ (profile quick; ``nox -s reproduce -- --profile paper``,
+    ``-- --verbose`` shows the kernels' output, ``-- --force`` executes unchanged
+    notebooks too)."""
     session.install("-e", ".")
     session.run("python", "-m", "sfx.reproduce", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def lab(session: nox.Session) -> None:
+    """JupyterLab at the repository root; the notebooks' .py files open as notebooks on
+    double-click (``sfx lab``: jupytext's default-viewer setting is put in place first)."""
+    session.install("-e", ".")
+    session.run("sfx", "lab", *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def browser_check(session: nox.Session) -> None:
+    """Open notebooks/gamma.py in JupyterLab in headless Chromium (Debian's
+    ``/usr/bin/chromium``) and check it is a notebook using the root's results/
+    (scripts/browser_check.py; screenshot docs/jupyterlab-gamma.png)."""
+    session.install("-e", ".[browser]")
+    session.run("python", "scripts/browser_check.py", *session.posargs)
 
 
 @nox.session(python=PYTHON)

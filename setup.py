@@ -1,7 +1,7 @@
 """Build hook: a wheel carries copies of the repository's top-level ``conf/`` and ``data/``
 (as ``sfx/_resources/conf`` and ``sfx/_resources/data``) so that an installed sfx finds its
 configs and recorded data (:mod:`sfx.paths`); the JupyterLab setting that opens the
-notebooks' ``.py`` files as notebooks goes to ``share/jupyter/lab/settings``. Everything
+notebooks' ``.py`` files as notebooks goes to ``share/jupyter/lab/settings/overrides.d/sfx.json``. Everything
 else is declared in ``pyproject.toml``."""
 
 import shutil
@@ -31,5 +31,6 @@ class BuildWithResources(build_py):
 
 setup(
     cmdclass={"build_py": BuildWithResources},
-    data_files=[("share/jupyter/lab/settings", ["jupyter/overrides.json"])],
+    data_files=[("share/jupyter/lab/settings/overrides.d",
+                 ["jupyter/lab/settings/overrides.d/sfx.json"])],
 )

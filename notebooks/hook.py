@@ -55,7 +55,7 @@ methods = [(c[1], c[2]) for c in q.HOOK_ESTIMATORS]
 cap_ii = (f"hook, {len(frames)} of {len(refs)} frames, {budget.describe(methods)}; "
           f"seeds {seeds} ({len(seeds)} run(s) per frame and estimator)")
 cap_iii = (f"hook frame B, {b_budget.describe([(c[1], c[2]) for c in q.HOOK_B_CONFIGS])}; "
-           f"seeds {b_seeds} ({len(b_seeds)} runs per planner); paper: 300 s x 5 runs (tab), "
+           f"seeds {b_seeds} ({len(b_seeds)} run(s) per planner); paper: 300 s x 5 runs (tab), "
            "10 min (iii)")
 print(f"result store: {shown(store) if store else '(none)'}; reports: {shown(out)}")
 print(cap_ii, "|", cap_iii)

@@ -4,6 +4,7 @@
     sfx reproduce [--profile quick] [--only gamma]     # regenerate reports/
     sfx export results --out runs.parquet              # a table or OMPL benchmark logs
     sfx frames [hook ...] [--force] [--pictures]       # make the scenarios' frame tables
+    sfx lab                                            # JupyterLab at the project root
     eval "$(sfx run --shell-completion install=bash)"  # tab completion of `sfx run`
 
 Each subcommand is also a module: ``python -m sfx.run``, ``python -m sfx.reproduce``,
@@ -21,6 +22,7 @@ COMMANDS: dict[str, str] = {
     "reproduce": "regenerate the reports (figures, tables, index) of a profile",
     "export": "export a result store as parquet/CSV or OMPL benchmark logs",
     "frames": "make the scenarios' frame tables under data/frames",
+    "lab": "JupyterLab at the project root (the notebooks' .py files open as notebooks)",
 }
 
 
@@ -50,8 +52,14 @@ def _frames(args: list[str]) -> int:
     return main(args)
 
 
+def _lab(args: list[str]) -> int:
+    from sfx.lab import main
+
+    return main(args)
+
+
 HANDLERS: dict[str, Callable[[list[str]], int]] = {
-    "run": _run, "reproduce": _reproduce, "export": _export, "frames": _frames,
+    "run": _run, "reproduce": _reproduce, "export": _export, "frames": _frames, "lab": _lab,
 }
 
 

@@ -36,7 +36,7 @@ def test_wheel_carries_configs_data_and_the_lab_setting(wheel):
         assert f"sfx/_resources/{rel}" in names, rel
     for p in (REPO / "conf").rglob("*.yaml"):  # every config, not a selection
         assert f"sfx/_resources/conf/{p.relative_to(REPO / 'conf')}" in names, p
-    assert any(n.endswith("share/jupyter/lab/settings/overrides.json") for n in names)
+    assert any(n.endswith("share/jupyter/lab/settings/overrides.d/sfx.json") for n in names)
     assert any(n.endswith("entry_points.txt") for n in names)
 
 
@@ -85,7 +85,7 @@ def test_wheel_installed_outside_the_repository_runs_scenarios(wheel, tmp_path):
     assert p.returncode == 0
     assert "scenario: band" in p.stdout
     assert "_schema" not in p.stdout
-    assert (venv / "share" / "jupyter" / "lab" / "settings" / "overrides.json").exists()
+    assert (venv / "share" / "jupyter" / "lab" / "settings" / "overrides.d" / "sfx.json").exists()
 
 
 def _sfx(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -97,7 +97,7 @@ def _sfx(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
 def test_console_script_lists_its_commands_and_refuses_unknown_ones():
     p = _sfx("--help")
     assert p.returncode == 0
-    for cmd in ("run", "reproduce", "export", "frames"):
+    for cmd in ("run", "reproduce", "export", "frames", "lab"):
         assert f"  {cmd} " in p.stdout
     p = _sfx("plan")
     assert p.returncode == 2
@@ -124,7 +124,7 @@ def test_shell_completion_installs_and_completes():
     assert p.returncode == 0, p.stderr  # used to exit 2: the key check read install=bash
     # what the installed script asks: `sfx -sc query=bash` with the line in COMP_LINE
     sub = _sfx("-sc", "query=bash", env={"COMP_LINE": "sfx r", "COMP_POINT": "5"})
-    assert sub.stdout.split() == ["run", "reproduce", "export", "frames"]
+    assert sub.stdout.split() == ["run", "reproduce", "export", "frames", "lab"]
     top = _sfx("-sc", "query=bash", env={"COMP_LINE": "sfx run ", "COMP_POINT": "8"})
     assert {"scenario=", "estimator=", "budget.", "seed="} <= set(top.stdout.split())
     opts = _sfx("-sc", "query=bash", env={"COMP_LINE": "sfx run scenario=", "COMP_POINT": "17"})

@@ -13,11 +13,11 @@ fixed_iterations_per_search: 5000
 hook_time_s: 30.0       # frames 0, 13 (B), 26
 hook_seeds: 1
 hook_frame_step: 13
-hook_iterations: {bitstar: 300, conservative: 3000, binary: 3000}
+hook_iterations: {bitstar: 1000, conservative: 3000, binary: 3000}
 hook_iterations_per_search: 1000
 hook_b_time_s: 30.0     # frame B, 7 configurations
 hook_b_seeds: 1
-hook_b_iterations: {bitstar: 300, rrtstar: 1000, informed_rrtstar: 1000, sorrtstar: 1000,
+hook_b_iterations: {bitstar: 1000, rrtstar: 1000, informed_rrtstar: 1000, sorrtstar: 1000,
                     conservative: 3000, binary: 3000}
 hook_b_iterations_per_search: 1000
 band_time_s: 1.0        # s per run, 7 frames x 2 configurations
