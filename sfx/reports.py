@@ -89,14 +89,15 @@ class NotebookFailed(SfxError, RuntimeError):
 def execute_notebook(
     name: str, parameters: dict[str, Any], reports: str | Path = "reports",
     log_output: bool = False, log_file: str | Path | None = None,
-    keep_failed: str | Path | None = None,
+    keep_failed: str | Path | None = None, source: str | Path | None = None,
 ) -> Path:
     """Execute ``notebooks/<name>.py`` (jupytext) with papermill into ``reports/``.
 
     The notebook is executed into a hidden temporary file beside the output and renamed
     into place when it succeeded; when a cell raises, the temporary file is removed (or
     moved to ``keep_failed``, a folder) and :class:`NotebookFailed` names the cell.
-    ``log_file``: where the kernel's own output goes (None: this process's terminal).
+    ``log_file``: where the kernel's own output goes (None: this process's terminal);
+    ``source``: the jupytext file (default ``notebooks/<name>.py`` of the project root).
     """
     import jupytext
     import papermill
@@ -105,11 +106,14 @@ def execute_notebook(
     from sfx.paths import project_root
 
     root = project_root()
-    nb = jupytext.read(root / "notebooks" / f"{name}.py")
+    nb = jupytext.read(Path(source) if source else root / "notebooks" / f"{name}.py")
     out = Path(reports) / f"{name}.ipynb"
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.stem}.tmp.ipynb")
-    fh = Path(log_file).open("a") if log_file is not None else None
+    fh = None
+    if log_file is not None:
+        Path(log_file).parent.mkdir(parents=True, exist_ok=True)
+        fh = Path(log_file).open("a")
     try:
         papermill.execute_notebook(
             nb, str(tmp), parameters=parameters, kernel_name="python3", cwd=str(root),
