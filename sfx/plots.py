@@ -24,6 +24,11 @@ def mark_no_path(ax: Axes, missing: int, runs: int, loc: str = "lower left",
     their values are infinite and cannot be drawn, so a figure must not hide them."""
     if missing <= 0:
         return
+    if loc == "below":  # under the x label, clear of every curve and legend
+        ax.text(0.0, -0.2, f"{missing} of {runs} {what}: no certified path (not drawn)",
+                transform=ax.transAxes, ha="left", va="top", fontsize=7,
+                color=NO_PATH_COLOR)
+        return
     x, ha = (0.02, "left") if "left" in loc else (0.98, "right")
     y, va = (0.03, "bottom") if "lower" in loc else (0.97, "top")
     ax.text(x, y, f"{missing} of {runs} {what}: no certified path (not drawn)",
@@ -186,9 +191,12 @@ def convergence(runs: dict[str, list], reference: float, time_s: float | None = 
     else:
         ax.set_xlabel("time (s)")
     ax.set_ylabel("best certified bound / exact value")
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
-              frameon=False)
-    mark_no_path(ax, missing, total, loc="upper right")
+    title = (f"{missing} of {total} runs: no certified path (not drawn)" if missing
+             else None)
+    leg = ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+                    frameon=False, title=title, title_fontsize=7)
+    if title:
+        leg.get_title().set_color(NO_PATH_COLOR)
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption, 90), fontsize=8)
@@ -232,8 +240,7 @@ def frames_curve(pf: pd.DataFrame, refs: pd.DataFrame | None = None,
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
     if missing:
-        mark_no_path(ax, missing, total, loc="upper left",
-                     what="runs (x on the frame axis)")
+        mark_no_path(ax, missing, total, loc="below", what="runs (x on the frame axis)")
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption, 110), fontsize=8, pad=14)
@@ -261,7 +268,7 @@ def convergence_band(stats: pd.DataFrame, reference: float | None = None,
                         color=line.get_color(), alpha=0.2)
     if reference is not None:
         ax.axhline(reference, color="k", lw=0.8, ls="--", label="reference")
-    mark_no_path(ax, missing, total, loc="lower left")
+    mark_no_path(ax, missing, total, loc="below")
     if col == "iterations":
         ax.set_xscale("symlog", linthresh=100)
         ax.set_xlabel("planner iterations (symlog scale; an iteration is one sample or edge "

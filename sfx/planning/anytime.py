@@ -39,6 +39,12 @@ __all__ = ["AnytimeRun", "plan"]
 
 log = logging.getLogger(__name__)
 
+STALL_CALLS = 2_000_000
+"""With an iteration budget: cost combinations between two of the planner's termination
+checks after which it counts as stuck (:class:`~sfx.planning.ompl_setup.PlannerOverrun`;
+BIT*'s rejection sampler with the hybrid cost, ~1-4 s of Python). Normal BIT* iterations
+on the benchmarks stay far below it (measured: see ``tests/planning``)."""
+
 
 class AnytimeRun:
     """One anytime planner run on an :class:`OmplSetup` (see the module docstring).
@@ -115,6 +121,8 @@ class AnytimeRun:
         """OMPL's termination condition, once per iteration: True stops the planner (the
         budget is spent, or a better path waits to be certified)."""
         self.n += 1
+        if self.setup.objective is not None:
+            self.setup.objective.calls_at_tick = self.setup.objective._calls
         now = time.perf_counter()
         if (self.iterations is not None and self.n >= self.iterations) or now >= self.deadline:
             self.done = True
@@ -139,6 +147,8 @@ class AnytimeRun:
         self.deadline = self.t0 + self.time_s
         if setup.objective is not None:
             setup.objective.hard_deadline = self.deadline + max(1.0, 0.2 * self.time_s)
+            if self.iterations is not None:  # stuck is a count then: deterministic
+                setup.objective.stall_calls = STALL_CALLS
         overrun = False
         while not self.done:
             n_before = self.n

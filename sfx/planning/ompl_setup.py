@@ -207,6 +207,13 @@ class EnergyObjective(ob.OptimizationObjective):
         self.setCostThreshold(ob.Cost(-math.inf))  # never "satisfied": run the full budget
         self._calls = 0
         self.hard_deadline = math.inf
+        self.calls_at_tick = 0
+        """``_calls`` at the last termination check (set by the run's tick)."""
+        self.stall_calls: int | None = None
+        """With an iteration budget: cost combinations allowed between two termination
+        checks before the planner counts as stuck (a deterministic hard deadline)."""
+        self.max_gap = 0
+        """The most cost combinations seen between two termination checks."""
 
     def stateCost(self, s):  # noqa: N802
         return ob.Cost(self._energy(s) - self.e0)
@@ -226,6 +233,13 @@ class EnergyObjective(ob.OptimizationObjective):
         return c1 if a >= b else c2
 
     def _check_overrun(self) -> None:
+        gap = self._calls - self.calls_at_tick
+        self.max_gap = max(self.max_gap, gap)
+        if self.stall_calls is not None and gap > self.stall_calls:
+            raise PlannerOverrun(
+                f"planner made {gap} cost combinations without a termination check "
+                f"(limit {self.stall_calls})"
+            )
         if time.perf_counter() > self.hard_deadline:
             raise PlannerOverrun(
                 f"planner still running {time.perf_counter() - self.hard_deadline:.1f} s "
@@ -334,6 +348,9 @@ class PlannerOverrun(RuntimeError):
     cost shell; with the zero heuristics of the energy objectives that can never happen
     (seen with the hybrid cost). The sampler calls ``combineCosts``, which checks a hard
     deadline and raises this; :func:`plan` catches it and keeps what it had certified.
+    With an iteration budget the limit is a count of cost combinations since the last
+    termination check (``stall_calls``) instead, so the run stops at the same point on
+    any machine.
     """
 
 
