@@ -21,18 +21,23 @@ import numpy as np
 import pandas as pd
 
 from sfx.result import EscapeResult
+from sfx.studies.budgets import StudyBudget
 from sfx.studies.runner import run_many
 
 
-def overrides(scenario: str, frame: int, estimator: str, planner: str, time_s: float,
-              seed: int, store: str, extra: Sequence[str] = (),
-              iterations: int | None = None) -> list[str]:
-    """One run's Hydra overrides; with ``iterations`` an iteration budget
-    (``budget.iterations``) and ``time_s`` its wall-clock safety net."""
-    o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}",
-         f"budget.time_s={time_s}", f"seed={seed}", f"store={store}"]
-    if iterations is not None:
-        o.append(f"budget.iterations={int(iterations)}")
+def overrides(scenario: str, frame: int, estimator: str, planner: str,
+              time_s: float | StudyBudget, seed: int, store: str,
+              extra: Sequence[str] = (), iterations: int | None = None) -> list[str]:
+    """The overrides of one run; ``time_s``: seconds per run or a study's
+    :class:`~sfx.studies.budgets.StudyBudget` (iteration budgets by method); with
+    ``iterations`` (a plain float ``time_s``) an iteration budget (``budget.iterations``)
+    and ``time_s`` its wall-clock safety net."""
+    budget = (time_s.overrides(estimator, planner) if isinstance(time_s, StudyBudget)
+              else [f"budget.time_s={time_s}"])
+    if iterations is not None and not isinstance(time_s, StudyBudget):
+        budget.append(f"budget.iterations={int(iterations)}")
+    o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}", *budget,
+         f"seed={seed}", f"store={store}"]
     o.append(f"planner={planner}" if estimator == "optimal" else f"estimator.planner={planner}")
     return o + list(extra)
 
@@ -55,7 +60,7 @@ def row(r: EscapeResult) -> dict:
         "first_solution_s": first_solution_s(r), "wall_time_s": r.wall_time_s,
         "validity_checks": r.n_validity_checks, "iterations": r.iterations,
         "over_budget": bool(r.over_budget), "budget_overrun_s": r.budget_overrun_s,
-        "seed_path": r.seed_path,
+        "seed_path": r.seed_path, "config_hash": r.config_hash,
     }
 
 
