@@ -343,7 +343,7 @@ class PlanarBody:
 
     def polygon_poses(self, x: Array) -> Array:
         """Poses (N, n_polygons, 7): each polygon posed with its part."""
-        out: Array = self.part_poses(x)[:, self._owner]  # type: ignore[attr-defined]
+        out: Array = self.part_poses(x)[:, self._owner]  # type: ignore[attr-defined,index]
         return out
 
     def geometry(self) -> RigidParts:
