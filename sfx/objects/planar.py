@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from sfx.objects.base import Array, CompiledEnergy, CSpace, RigidParts
+from sfx.objects.base import Array, CompiledEnergy, CSpace, DisplacementMetric, RigidParts
 
 if TYPE_CHECKING:
     from sfx.geometry import Mesh, Shape
@@ -244,6 +244,15 @@ class PlanarBody:
         d = np.abs(np.asarray(b, float) - np.asarray(a, float))
         return float(math.hypot(d[0], d[1]) + self.reach * d[2]
                      + d[3:] @ self._arm_radius)  # type: ignore[attr-defined]
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """:meth:`displacement` as a :class:`DisplacementMetric` (the same value): the
+        planar position (one group of 2), ``reach`` per rad of heading and each arm's
+        radius per rad of its angle (m/rad)."""
+        radii = self._arm_radius  # type: ignore[attr-defined]
+        return DisplacementMetric(1, 2, weights=(0.0, 0.0, float(self.reach),
+                                                 *(float(r) for r in radii)))
 
     # ------------------------------------------------------------------ goal
     def anchors(self, x: Array) -> Array:

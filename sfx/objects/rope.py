@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from sfx.objects.base import Array, CompiledEnergy, CSpace, PointChain
+from sfx.objects.base import Array, CompiledEnergy, CSpace, DisplacementMetric, PointChain
 
 if TYPE_CHECKING:
     from sfx.geometry import Shape
@@ -143,6 +143,11 @@ class Rope:
 
     def displacement(self, a: Array, b: Array) -> float:
         return float(np.max(np.linalg.norm((b - a).reshape(-1, 3), axis=1)))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """The largest move of one point: ``n_points`` groups of 3 (m)."""
+        return DisplacementMetric(self.n_points, 3)
 
     # ------------------------------------------------------------------ goal
     def anchors(self, x: Array) -> Array:

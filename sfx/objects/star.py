@@ -30,6 +30,7 @@ from sfx.objects.base import (
     Array,
     CompiledEnergy,
     CSpace,
+    DisplacementMetric,
     RigidParts,
     lift_paths,
     se3_perturb,
@@ -258,6 +259,17 @@ class Star:
         d = np.linalg.norm(b[:3] - a[:3]) + self.reach * quat_angle(a[3:7], b[3:7])
         da = np.abs(b[7:] - a[7:]).reshape(self.n_arms, self.n_links)
         return float(d + np.max(da @ beyond))
+
+    @property
+    def metric(self) -> DisplacementMetric:
+        """:meth:`displacement` as a :class:`DisplacementMetric`: |dp| + reach * angle +
+        sum over every joint of (its lever arm, m/rad) |da|. The sum over the arms bounds
+        :meth:`displacement`'s maximum over the arms from above (equal when one arm
+        moves), so a step in it still moves no point further than the step."""
+        beyond = np.cumsum(np.asarray(self.lengths)[::-1])[::-1] + max(self.radii)
+        return DisplacementMetric(1, 3, rotation_reach=float(self.reach),
+                                  weights=(0.0,) * 7 + tuple(float(w) for w in
+                                                             np.tile(beyond, self.n_arms)))
 
     # ------------------------------------------------------------------ goal
     def anchors(self, x: Array) -> Array:
