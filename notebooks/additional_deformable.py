@@ -38,6 +38,7 @@ from pathlib import Path
 
 from sfx.reports import write_json, write_table
 from sfx.studies import additional_deformable as ad
+from sfx.studies.scenario_table import scenario_table
 
 out = Path(out_dir)
 out.mkdir(parents=True, exist_ok=True)
@@ -73,7 +74,7 @@ for s in ad.SCENARIOS:
     fig.savefig(out / f"fig-additional-{s}.png", dpi=130, bbox_inches="tight")
 
 # %%
-table = ad.table_rows(profile)
+table = scenario_table(profile, ad.SCENARIOS)
 write_table(table, out / "tab-scenarios-deformable", caption="tab-scenarios: the radish, "
             "starfish and rope rows, sfx's beside the paper's (runtime: s per run; "
             "iterations: sfx's deterministic budget where it has one).")

@@ -40,8 +40,9 @@ out = resolve(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 table = st.scenario_table(profile)
 write_table(table, out / "tab-scenarios", caption=f"sfx scenarios at profile `{profile}` "
-            "(runtime_s: s per run, a safety net where iterations, the planner iterations "
-            "per run, are set; runs: runs per frame), the paper's values as paper_*. The "
+            "(runtime_s: s per run for wall-clock budgets; iterations: BIT* iterations "
+            "per run for iteration budgets, with a wall-clock safety net; runs: runs per "
+            "frame), the paper's values as paper_*. The "
             "paper's hook column is its fish on a fishing hook (our hookfish); our ring on "
             "a hook (hook) has the same settings.")
 table

@@ -214,7 +214,9 @@ def test_help_is_fast_and_lists_the_groups():
     out = subprocess.run([sys.executable, "-m", "sfx.run", "--help"], capture_output=True,
                          text=True, timeout=60, check=True)
     elapsed = time.perf_counter() - t
-    assert "scenario: band, bowl, ellipses, fish, hook, mask, tori" in out.stdout
-    assert "estimator: binary, conservative, grid, optimal" in out.stdout
+    scenarios = sorted(p.stem for p in (REPO / "conf" / "scenario").glob("*.yaml"))
+    estimators = sorted(p.stem for p in (REPO / "conf" / "estimator").glob("*.yaml"))
+    assert "scenario: " + ", ".join(scenarios) in out.stdout
+    assert "estimator: " + ", ".join(estimators) in out.stdout
     assert "collision: null" in out.stdout
     assert elapsed < 10.0  # < 1 s warm on an idle machine; generous for loaded CI

@@ -144,7 +144,7 @@ def test_scenarios_table_notebook(tmp_path):
     assert rows["fish"]["E_e"]
     assert rows["fish"]["paper"] == "shovel"
     # the smoke profile's hook budget: BIT* iterations (a deterministic budget)
-    assert rows["hook"]["iterations"] == 300
+    assert rows["hook"]["iterations"] == 1000  # conf/profile/smoke.yaml hook_iterations
     assert rows["hook"]["runtime_s"] == "-"
     assert rows["band"]["runtime_s"] == 1.0  # a wall-clock budget (s per run)
     assert len(s["paper"]) == 8

@@ -19,7 +19,6 @@ seeds); :func:`summary` reports the gap between the runs and it at the key frame
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -190,12 +189,3 @@ def figure(per: pd.DataFrame, keys: dict[str, int], pictures: dict[str, Path], t
         lambda ax: plots.frames_curve(per, refs, keys, ax=ax, ylabel=f"escape energy ({unit})",
                                       ref_label="scripted escape (upper bound)"),
         {k: str(v) for k, v in pictures.items()}, title=title)
-
-
-def table_rows(profile: str, names: Sequence[str] = SCENARIOS) -> pd.DataFrame:
-    """``tab-scenarios`` rows of these scenarios beside the paper's (see
-    :func:`sfx.studies.scenario_table.scenario_table`)."""
-    from sfx.studies.scenario_table import scenario_table
-
-    t = scenario_table(profile)
-    return t[t["scenario"].isin(list(names))].reset_index(drop=True)

@@ -3,6 +3,8 @@ configs (the model of frame 0 gives the DoF and energies; the profile gives the 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import pandas as pd
 
 from sfx.config import compose
@@ -98,16 +100,17 @@ def scenario_row(name: str, profile: str) -> dict:
         "scenario": name, "paper": paper_name, "ws_dim": ws,
         "dof": "-".join(str(d) for d in sorted({min(dofs), max(dofs)})),
         "rigid": not model.deformable, "E_g": e_g, "E_e": e_e,
-        "planner": planner, "runtime_s": runtime,
+        "planner": planner, "runtime_s": runtime if iterations is None else "-",
         "iterations": "-" if iterations is None else int(iterations),
         "runs": runs, "spb": spb, "frames": n_frames, "unit": scene.unit,
     }
 
 
-def scenario_table(profile: str) -> pd.DataFrame:
-    """Our scenarios, each beside the paper's column where the paper has the scenario."""
+def scenario_table(profile: str, names: Sequence[str] | None = None) -> pd.DataFrame:
+    """Our scenarios (``names``, default every one), each beside the paper's column where
+    the paper has the scenario."""
     rows = []
-    for name in SCENARIOS:
+    for name in SCENARIOS if names is None else names:
         r = scenario_row(name, profile)
         p = PAPER.get(r["paper"], {})
         for k in ("dof", "rigid", "E_g", "E_e", "planner", "runtime_s", "runs", "spb"):

@@ -11,6 +11,7 @@ import pytest
 
 from sfx.errors import InvalidConfig, UnknownName
 from sfx.studies import additional_deformable as ad
+from sfx.studies.scenario_table import scenario_table
 
 
 def test_budgets_are_iteration_budgets_except_the_papers():
@@ -72,7 +73,7 @@ def test_summary_of_runs():
 
 
 def test_table_rows_beside_the_papers():
-    t = ad.table_rows("quick").set_index("scenario")
+    t = scenario_table("quick", ad.SCENARIOS).set_index("scenario")
     assert list(t.index) == list(ad.SCENARIOS)
     assert t.loc["radish", "dof"] == "18"
     assert t.loc["radish", "paper_dof"] == 18

@@ -42,7 +42,8 @@ def test_printed_precision():
     assert not same("0.8578", 0.85785)
     assert same("0.8577640482450641", 0.8577640482450641)
     assert not same("0.8577640482450641", 0.8577640482450642)
-    assert same("1e-05", 1.2e-5) is False
+    assert same("1e-05", 1.2e-5)  # one significant digit printed
+    assert not same("1e-05", 1.6e-5)
     assert same("1.2e-05", 1.2e-5)
     assert same("inf", math.inf)
     assert not same("inf", 1.0)
