@@ -146,7 +146,7 @@ def test_scenarios_table_notebook(tmp_path):
     # the smoke profile's hook budget: BIT* iterations (a deterministic budget)
     assert rows["hook"]["iterations"] == 1000  # conf/profile/smoke.yaml hook_iterations
     assert rows["hook"]["runtime_s"] == "-"
-    assert rows["band"]["runtime_s"] == 1.0  # a wall-clock budget (s per run)
+    assert (rows["band"]["iterations"], rows["band"]["runtime_s"]) == (15, "-")  # smoke.yaml
     assert len(s["paper"]) == 8
     lock, cube, fish = rows["snaplock"], rows["cube"], rows["hookfish"]
     assert (lock["paper"], lock["ws_dim"], lock["dof"], lock["paper_dof"]) == ("lock", 2, "4", 4)

@@ -12,8 +12,9 @@
 #   gamma + fixed_instance (existing)                                         ~ 7 min
 #   hook frames: 27 frames x 3 estimators x 1 run x 4 s     = 81 runs x 5 s  ~ 3.4 min
 #   hook frame B: 7 configurations x 3 runs x 15 s          = 21 runs x 16 s ~ 2.8 min
-#   band: 7 n_b x 2 configurations x 1 run x 15 s           = 14 runs x 17 s ~ 2.0 min
-#   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 3 s = 66 x 6.5 s ~ 3.6 min
+#   band: 7 n_b x 2 configurations x 1 run x 200 iterations  = 14 runs x 17 s ~ 2.0 min
+#   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 120 iterations
+#     (mask ~1 s, fish ~5 s; + 3 s overhead each)              = 66 runs       ~ 3.5 min
 #   bowls 12 x 3 runs x 5 s (x 8 s) + tori 4 x 3 runs x 12 s (x 15 s)       ~ 3.9 min
 #   radish + starfish + rope: (8 + 9 + 7 frames) x 2 runs, iteration budgets
 #     (sfx.studies.additional_deformable.BUDGETS; 40-140 s of planning, load-dependent) ~ 1.5 min
@@ -40,11 +41,13 @@ hook_b_seeds: 3
 hook_b_iterations: {bitstar: 5000, rrtstar: 12000, informed_rrtstar: 12000,
                     sorrtstar: 12000, conservative: 30000, binary: 30000}  # ~5 s per run
 hook_b_iterations_per_search: 3000
-band_time_s: 15.0
+band_time_s: 60.0       # safety net (s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
-qual_time_s: 3.0
+band_iterations: 200    # planner iterations + refinement proposals per run (~12-20 s)
+qual_time_s: 30.0       # safety net (s); mask + fish: every 4th frame and A-D, 2 runs
 qual_seeds: 2
 qual_frame_step: 4
+qual_iterations: 120    # per run: mask ~1 s (~140 iterations/s), fish ~5 s (~24/s)
 phys_time_s: 5.0
 phys_seeds: 3
 tori_time_s: 12.0

@@ -20,9 +20,11 @@ hook_b_seeds: 1
 hook_b_iterations: {bitstar: 1000, rrtstar: 1000, informed_rrtstar: 1000, sorrtstar: 1000,
                     conservative: 3000, binary: 3000}
 hook_b_iterations_per_search: 1000
-band_time_s: 1.0        # s per run, 7 frames x 2 configurations
+band_time_s: 20.0       # safety net (s); 7 frames x 2 configurations
 band_seeds: 1
-qual_time_s: 1.0        # s per run; every 22nd frame and A-D (mask 5, fish 7 frames)
+band_iterations: 15     # planner iterations + refinement proposals per run (~1 s)
+qual_time_s: 20.0       # safety net (s); every 22nd frame and A-D (mask 5, fish 7 frames)
+qual_iterations: 10     # per run (~0.1-0.5 s)
 qual_seeds: 1
 qual_frame_step: 22
 phys_time_s: 0.5        # s per run after the certified seed, 12 object/bowl frames

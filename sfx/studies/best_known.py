@@ -93,10 +93,15 @@ PHASES = {
     "long12": ("key", (1, 2), 300.0, (0,)),
     "roadmap": ("key", (0,), 300.0, "roadmap"),
     "long_second": ("key", (0,), 300.0, (1,)),
+    "short_key": ("key", (0, 1, 2), 20.0, (0,)),
+    "short_frames": ("other", (0,), 10.0, (0,)),
 }
 """Phase: (frames, seeds, idle-equivalent seconds per run, configurations: indices into
 :data:`CONFIGS`, None for all, or ``"roadmap"``). They run in this order after the
-scripted escapes (``scripted``)."""
+scripted escapes (``scripted``). ``short_key`` and ``short_frames`` are a short
+version (sfx's recommended configuration only, 20 s x 3 seeds on the key frames, 10 s
+on the other plotted frames) for a machine that cannot spend the long phases' hours;
+the table's provenance says which phases finished."""
 SAFETY = 12.0
 """The wall-clock safety net of a run: this many times its idle-equivalent seconds (a
 process at nice 19 on a shared machine gets a fraction of a core)."""
@@ -491,7 +496,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sfx.studies.best_known",
                                  description=__doc__.split("\n\n")[0])
     ap.add_argument("command", choices=["calibrate", "run", "table", "all"])
-    ap.add_argument("--phases", nargs="*", default=["scripted", *PHASES])
+    ap.add_argument("--phases", nargs="*",
+                    default=["scripted", *(p for p in PHASES if not p.startswith("short"))],
+                    help="phases to run, in order (default: scripted and the long ones; "
+                         "short: scripted short_key short_frames)")
     ap.add_argument("--store", default=str(REPO / STORE))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
