@@ -3,9 +3,10 @@
 The benchmark measures the time until a certified bound is within 5 % of the best value
 known for a frame. That value is a certified upper bound found by some earlier run:
 
-* :data:`TABLE` (``data/references/best_known.csv``), the table of best-known values
-  (issue 17), is read when it exists: columns ``scenario``, ``frame`` (a label such as
-  ``n5``, or an index) and ``escape_energy_J``;
+* :data:`TABLE` (``data/best_known/best_known.csv``), the table of best-known values
+  (issue 17, :mod:`sfx.studies.best_known`), is read when it exists: columns
+  ``scenario``, ``frame`` (an index), ``label`` (such as ``n5`` or ``D``) and
+  ``best_known_J``;
 * until then :data:`PROVISIONAL` (``data/references/provisional_best_known.csv``): the
   lowest certified value any run of ``reports/roadmap/measure.json`` found per frame (the
   roadmap and sfx's default, 2 seeds of 20 s each, commit ``b29b1c1``), written from that
@@ -25,7 +26,7 @@ import math
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TABLE = ROOT / "data" / "references" / "best_known.csv"
+TABLE = ROOT / "data" / "best_known" / "best_known.csv"
 """The table of best-known values (issue 17), read when present."""
 PROVISIONAL = ROOT / "data" / "references" / "provisional_best_known.csv"
 """The provisional values (module docstring), read while :data:`TABLE` is missing."""
@@ -38,12 +39,17 @@ def _read(path: Path) -> dict[tuple[str, str], float]:
     out: dict[tuple[str, str], float] = {}
     with path.open(newline="") as f:
         for row in csv.DictReader(f):
-            value = row.get("escape_energy_J") or row.get("escape_energy")
+            value = (row.get("escape_energy_J") or row.get("best_known_J")
+                     or row.get("escape_energy"))
             if value is None:
-                raise ValueError(f"{path}: no column escape_energy_J (columns: "
-                                 f"{sorted(row)})")
-            key = (row["scenario"].strip(), str(row["frame"]).strip())
-            out[key] = min(out.get(key, math.inf), float(value))
+                raise ValueError(f"{path}: no column escape_energy_J or best_known_J "
+                                 f"(columns: {sorted(row)})")
+            if not math.isfinite(float(value)):
+                continue
+            names = {str(row["frame"]).strip(), str(row.get("label") or "").strip()} - {""}
+            for name in names:  # by index and by label
+                key = (row["scenario"].strip(), name)
+                out[key] = min(out.get(key, math.inf), float(value))
     return out
 
 

@@ -509,8 +509,9 @@ def main(argv: list[str] | None = None) -> int:
                 "NUMBA_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # one core per process: CPU time = idle wall time
     cal_file = DATA / "calibration.json"
-    if a.command in ("calibrate", "all"):
-        write_json(calibrate(path=cal_file), cal_file)  # resumes a partial calibration
+    if a.command in ("calibrate", "all"):  # the configurations the phases run; resumes
+        needed = {s.label: s for p in a.phases if p in PHASES for s in configs(PHASES[p][3])}
+        write_json(calibrate(searches=list(needed.values()) or None, path=cal_file), cal_file)
     if a.command in ("run", "all"):
         calibration = json.loads(cal_file.read_text())
         for phase in a.phases:
