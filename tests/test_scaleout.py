@@ -251,4 +251,7 @@ def test_cli_on_a_3d_scenario_prints_one_line_and_no_banner(tmp_path):
     assert lines[0].startswith("hook[13 B] optimal/bitstar seed=0: escape_energy=")
     assert "pybullet build time" not in p.stderr
     assert "leaked" not in p.stderr
-    assert all("WARNING" in ln or "ERROR" in ln for ln in p.stderr.splitlines()), p.stderr
+    # stderr: warnings, errors and the live certified bounds (sfx.progress), nothing else
+    assert all("WARNING" in ln or "ERROR" in ln or "[sfx.progress]" in ln
+               for ln in p.stderr.splitlines()), p.stderr
+    assert "first certified bound" in p.stderr
