@@ -95,12 +95,14 @@ PHASES = {
     "long_second": ("key", (0,), 300.0, (1,)),
     "short_key": ("key", (0, 1, 2), 20.0, (0,)),
     "short_frames": ("other", (0,), 10.0, (0,)),
+    "short_roadmap": ("key", (0,), 20.0, "roadmap"),
 }
 """Phase: (frames, seeds, idle-equivalent seconds per run, configurations: indices into
 :data:`CONFIGS`, None for all, or ``"roadmap"``). They run in this order after the
 scripted escapes (``scripted``). ``short_key`` and ``short_frames`` are a short
-version (sfx's recommended configuration only, 20 s x 3 seeds on the key frames, 10 s
-on the other plotted frames) for a machine that cannot spend the long phases' hours;
+version (sfx's recommended configuration, 20 s x 3 seeds on the key frames, 10 s on the
+other plotted frames; the roadmap estimator, 20 s on the key frames) for a machine that
+cannot spend the long phases' hours;
 the table's provenance says which phases finished."""
 SAFETY = 12.0
 """The wall-clock safety net of a run: this many times its idle-equivalent seconds (a
@@ -499,7 +501,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--phases", nargs="*",
                     default=["scripted", *(p for p in PHASES if not p.startswith("short"))],
                     help="phases to run, in order (default: scripted and the long ones; "
-                         "short: scripted short_key short_frames)")
+                         "short: scripted short_key short_frames short_roadmap)")
     ap.add_argument("--store", default=str(REPO / STORE))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
