@@ -16,10 +16,10 @@ from sfx.bowls.objects import (
     make_object,
     torus_sector_properties,
 )
+from sfx.collision.sdf import Ball, SolidCylinder, TorusSector, least_lift
 from sfx.errors import InvalidConfig, UnknownName
 from sfx.estimators import Budget, estimate
 from sfx.geometry import aabb
-from sfx.sdf import Ball, SolidCylinder, TorusSector, least_lift
 
 STEP = 0.4e-3  # integration grid (m)
 

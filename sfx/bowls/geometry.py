@@ -19,8 +19,8 @@ Built from the measured facts (:mod:`sfx.bowls.facts`), in the bowl frame (axis 
   set in. The printed models' base fillet (the plate widening to 20 x 20 mm over its lowest
   9 mm) and their knob / separate block above the plate are not modelled.
 
-For planning (:func:`bowl_collision`): the exact collision test of :mod:`sfx.sdf` on the
-shell as a :class:`sfx.sdf.Revolution` and the handle boxes; :func:`free_start` checks and
+For planning (:func:`bowl_collision`): the exact collision test of :mod:`sfx.collision.sdf` on the
+shell as a :class:`sfx.collision.sdf.Revolution` and the handle boxes; :func:`free_start` checks and
 frees the authors' start poses, :func:`escape_problem` builds the escape problem,
 :func:`bowl_world` a pybullet world of the same bowl (a revolved triangle mesh) and
 :func:`measure_against_pybullet` compares the two tests' costs and answers.
@@ -35,10 +35,10 @@ import numpy as np
 
 from sfx.bowls.facts import BLOCKS, BLOCKS_BASE, PLATE_SIZE, PLATE_TOP, BowlFacts, Facts, load
 from sfx.bowls.objects import BowlObject, make_object
+from sfx.collision.sdf import Revolution, SdfCollision, least_lift, least_translation
 from sfx.errors import UnknownName
 from sfx.geometry import Box, Mesh, Pose
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
-from sfx.sdf import Revolution, SdfCollision, least_lift, least_translation
 
 
 def shell_polygon(bowl: BowlFacts) -> np.ndarray:
@@ -107,7 +107,7 @@ def revolve(polygon: np.ndarray, n_azimuth: int = 96) -> tuple[np.ndarray, np.nd
 
 
 def shell_solid(bowl: BowlFacts) -> Revolution:
-    """The shell as an exact solid of revolution (:class:`sfx.sdf.Revolution`)."""
+    """The shell as an exact solid of revolution (:class:`sfx.collision.sdf.Revolution`)."""
     return Revolution(shell_polygon(bowl))
 
 
@@ -142,7 +142,7 @@ class FreedStart:
     ``lift``: the least lift along +z that clears the geometry by the clearance (m; inf:
     none up to :data:`MAX_LIFT`); ``shift``: the translation applied, ``(0, 0, lift)``
     or, where no lift frees the pose, the shortest freeing translation of
-    :func:`sfx.sdf.least_translation`; ``distance``: certified (lower, upper) signed
+    :func:`sfx.collision.sdf.least_translation`; ``distance``: certified (lower, upper) signed
     distance of the object to the bowl at the authors' pose (m; negative: the depth of its
     deepest point inside); ``freed_distance``: the same after the shift;
     ``sim_distance``: the facts' value against the simulation mesh (pybullet).
@@ -161,9 +161,9 @@ class FreedStart:
 def free_start(obj: str, bowl: str, clearance: float = 1e-5,
                facts: Facts | None = None) -> FreedStart:
     """The authors' start pose of ``obj`` in ``bowl``, moved by the least lift that
-    clears the exact geometry by ``clearance`` (m) (:func:`sfx.sdf.least_lift`), or, if
+    clears the exact geometry by ``clearance`` (m) (:func:`sfx.collision.sdf.least_lift`), or, if
     no lift up to :data:`MAX_LIFT` does (a penetrated side face of the plate), by the
-    shortest freeing translation (:func:`sfx.sdf.least_translation`)."""
+    shortest freeing translation (:func:`sfx.collision.sdf.least_translation`)."""
     f = facts if facts is not None else load()
     key = (obj, bowl)
     if key not in f.poses:

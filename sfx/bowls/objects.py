@@ -18,7 +18,7 @@ in the meshes. Metres, kilograms.
   ``rho(s) = r_tip + (t/2 - r_tip)(1 - s^4)``, ``d(s) = (w - t)/2 (1 - s^4)``,
   ``w = 30.7 mm`` (body x), ``t = 23.3 mm`` (body z), ``r_tip`` =
   ``BANANA_TIP_RADIUS`` = 2 mm; between stations each of the three lines is a
-  :class:`sfx.sdf.TaperedSegment` (radius linear between stations). The arc's half angle
+  :class:`sfx.collision.sdf.TaperedSegment` (radius linear between stations). The arc's half angle
   ``asin((134.5/2 - r_tip) / 86.5) = 49.0 deg`` makes the tips 134.5 mm apart (arc
   97.9 deg, centreline 147.8 mm: the facts give 97-102 deg and ~146 mm). The box is
   47.0 x 134.5 x 23.3 mm: the facts' 54 mm in body x cannot be met together with the
@@ -33,7 +33,7 @@ in the meshes. Metres, kilograms.
   out by the shortest translation (no lift frees it from a vertical face).
 * ``torus_45/60/90/120``: a solid torus (centre-circle and tube radius from the facts)
   about body z with the sector ``cut_deg`` removed by two radial planes through the axis
-  (**flat** cut faces: :class:`sfx.sdf.TorusSector`), the gap centred at
+  (**flat** cut faces: :class:`sfx.collision.sdf.TorusSector`), the gap centred at
   ``gap_azimuth_deg`` about the torus centre, which lies ``(R + a^2/(4R)) sin(alpha/2) /
   (alpha/2)`` (alpha = 360 deg - cut) from the centre of mass toward the gap.
 
@@ -52,10 +52,7 @@ from functools import cache
 import numpy as np
 
 from sfx.bowls import facts as bowl_facts
-from sfx.errors import InvalidConfig, UnknownName
-from sfx.geometry import Capsule, Cylinder, Pose, Shape, Sphere, quat_from_z_to, torus_capsules
-from sfx.models import G, RigidBody
-from sfx.sdf import (
+from sfx.collision.sdf import (
     Ball,
     Piece,
     SolidCylinder,
@@ -65,6 +62,9 @@ from sfx.sdf import (
     piece_rows,
     transformed,
 )
+from sfx.errors import InvalidConfig, UnknownName
+from sfx.geometry import Capsule, Cylinder, Pose, Shape, Sphere, quat_from_z_to, torus_capsules
+from sfx.models import G, RigidBody
 
 __all__ = ["OBJECT_NAMES", "BowlObject", "integrate", "make_object"]
 
@@ -93,7 +93,7 @@ class BowlObject:
     mass : kg (facts).
     volume : m^3 of the modelled solid.
     inertia : (3, 3) inertia tensor about the centre of mass, mesh axes (kg m^2).
-    pieces : the exact description for :class:`sfx.sdf.SdfCollision`.
+    pieces : the exact description for :class:`sfx.collision.sdf.SdfCollision`.
     sim_shapes : <= 16 :mod:`sfx.geometry` primitives approximating it (for pybullet
         dynamics and comparisons; not exact).
     radius : bounding radius about the centre of mass (m).

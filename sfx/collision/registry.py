@@ -31,6 +31,7 @@ BACKENDS: dict[str, str | Factory] = {
     "capsules": "sfx.collision.factories:capsules",
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
+    "sdf": "sfx.collision.sdf:sdf_collision",
 }
 """Backends by config name (``scenario.collision``): an import path or a factory.
 
@@ -41,7 +42,10 @@ BACKENDS: dict[str, str | Factory] = {
   spheres (:mod:`sfx.collision.capsules`);
 * ``frustum``: exact tests of polylines against one vertical
   :class:`~sfx.geometry.Frustum` (:mod:`sfx.collision.frustum`);
-* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`)."""
+* ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
+* ``sdf``: exact compiled tests of a rigid union of balls, tapered segments, solid
+  cylinders and cut tori among solids of revolution and boxes (:mod:`sfx.collision.sdf`;
+  the bowls' default)."""
 
 AUTO = ("primitives_rigid", "pybullet", "ellipses")
 """What ``auto`` tries, in order: the compiled kernels for rigid capsule objects (4-8x

@@ -109,6 +109,10 @@ class CollisionWorld:
         self._checkers: list[Checker] = []
         self.visuals: list[int] = []
         """Visual-only bodies (:meth:`add_visual`)."""
+        self.exact: Any = None
+        """An exact description of the same obstacles for analytic backends, or None
+        (e.g. a :class:`sfx.collision.sdf.SdfWorld` when the bodies approximate solids of
+        revolution: the ``sdf`` backend reads it, pybullet the bodies)."""
         log.debug("opened pybullet client %d", self._cid)
 
     # ------------------------------------------------------------------ lifetime

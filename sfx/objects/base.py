@@ -137,6 +137,10 @@ class RigidParts:
     kinematics: tuple[Array, Array] | None = None
     """``(lengths, joint_axis)`` when the axes come from
     :func:`sfx.objects.kernels.chain_kinematics` (compiled backends call it directly)."""
+    exact: tuple[tuple[Any, ...], ...] | None = None
+    """Per part, an exact description of its solid for the ``sdf`` backend (pieces of
+    :mod:`sfx.collision.sdf.shapes`, part frame) where ``shapes`` only approximate it;
+    ``None``: the shapes are exact."""
 
 
 @dataclass(frozen=True)

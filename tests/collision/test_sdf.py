@@ -22,9 +22,7 @@ from scipy.spatial.transform import Rotation
 from sfx.bowls import facts
 from sfx.bowls.geometry import bowl_collision, handle_boxes, shell_polygon, shell_solid
 from sfx.bowls.objects import OBJECT_NAMES, make_object
-from sfx.errors import InvalidConfig
-from sfx.geometry import Box, Pose
-from sfx.sdf import (
+from sfx.collision.sdf import (
     Ball,
     Revolution,
     SdfCollision,
@@ -34,6 +32,8 @@ from sfx.sdf import (
     kernel,
     least_lift,
 )
+from sfx.errors import InvalidConfig
+from sfx.geometry import Box, Pose
 
 GAP = 1.0e-3
 """Oracle's sampling step (m): the undecided band is [0, GAP]."""
