@@ -63,7 +63,7 @@ from sfx.collision.sdf import (
     transformed,
 )
 from sfx.errors import InvalidConfig, UnknownName
-from sfx.geometry import Capsule, Cylinder, Pose, Shape, Sphere, quat_from_z_to, torus_capsules
+from sfx.geometry import Cylinder, Mesh, Pose, Shape, Sphere, capsule_chain, quat_from_z_to
 from sfx.models import G, RigidBody
 
 __all__ = ["OBJECT_NAMES", "BowlObject", "integrate", "make_object"]
@@ -78,7 +78,7 @@ BANANA_STATIONS = 9
 """Stations of the banana's section along the arc, tip to tip."""
 INTEGRATION_STEP = 0.4e-3
 """Grid step of the banana's mass-property integration (m)."""
-TORUS_SIM_CAPSULES = 12
+TORUS_SIM_CAPSULES = 14
 """Capsules along a torus's arc in its ``sim_shapes`` (plus two cut-face cylinders)."""
 
 
@@ -230,14 +230,7 @@ def _torus(name: str, big: float, a: float, cut_deg: float, mass: float,
     inertia = _inertia(mass, vol, second, com)
     shift = Pose(tuple(-com))
     pieces = (transformed(TorusSector(big, a, phi0, phi1), shift),)
-    beta = math.asin(a / big)
-    sim: list[Shape] = list(torus_capsules(big, a, TORUS_SIM_CAPSULES,
-                                           sector=(phi0 + beta, phi1 - beta)))
-    for phi, into in ((phi0, 1.0), (phi1, -1.0)):  # discs flush with the cut planes
-        tangent = np.array([-math.sin(phi), math.cos(phi), 0.0]) * into
-        centre = big * np.array([math.cos(phi), math.sin(phi), 0.0]) + 0.5 * a * tangent
-        sim.append(Cylinder(a, a, pose=Pose(tuple(centre), quat_from_z_to(tangent))))
-    sim = [_shift_shape(s, shift) for s in sim]
+    sim = [_shift_shape(s, shift) for s in torus_sim_shapes(big, a, phi0, phi1)]
     phis = np.linspace(phi0, phi1, 7201)
     circle = np.stack([big * np.cos(phis), big * np.sin(phis), np.zeros_like(phis)], 1) - com
     radius = float(np.linalg.norm(circle, axis=1).max()) + a + 1e-6
@@ -292,24 +285,77 @@ def _banana(mass: float, length: float, bend: float, width: float,
     inertia[1, 2] = inertia[2, 1] = 0.0  # symmetric about y = 0 and z = 0
     shift = Pose(tuple(-com))
     body = tuple(transformed(p, shift) for p in pieces)
-    sim: list[Shape] = []
-    rho, d, out = info["rho"], info["d"], info["out"]
-    for side in (-1.0, 1.0):  # two rows of capsules of varying radius
-        pts = (bend + side * d)[:, None] * out
-        for k in range(len(rho) - 1):
-            a, b = pts[k], pts[k + 1]
-            rc = 0.5 * (rho[k] + rho[k + 1])
-            e = (b - a) / np.linalg.norm(b - a)
-            # a capsule of the mean radius, its ends pulled in not to poke past the balls
-            a, b = a + max(rc - rho[k], 0.0) * e, b - max(rc - rho[k + 1], 0.0) * e
-            sim.append(Capsule(rc, float(np.linalg.norm(b - a)),
-                               pose=Pose(tuple(0.5 * (a + b)), quat_from_z_to(b - a))))
-    sim = [_shift_shape(s, shift) for s in sim]
+    sim = [_shift_shape(s, shift) for s in banana_sim_shapes(pieces)]
     radius = max(max(np.linalg.norm(p.a) + p.ra, np.linalg.norm(p.b) + p.rb) for p in body)
     dims = {"length": length, "bend_radius": bend, "width": width, "thickness": thickness,
             "tip_radius": BANANA_TIP_RADIUS, "half_angle_deg": math.degrees(info["half_angle"]),
             "centre_of_curvature_x": float(-com[0])}
     return BowlObject("banana", mass, vol, inertia, body, tuple(sim), float(radius), dims)
+
+
+def torus_sim_shapes(big: float, a: float, phi0: float, phi1: float,
+                     n_capsules: int = TORUS_SIM_CAPSULES) -> list[Shape]:
+    """The torus sector ``phi0..phi1`` (centre at the origin, axis z) as pybullet
+    primitives for dynamics: at each cut a cylinder of the tube radius and length ``a``
+    along the tangent, its outer face in the cut plane (the flat cut faces exact); between
+    them a chain of ``n_capsules`` capsules of the tube radius whose inner vertices lie at
+    ``2 / (1 + cos(d / 2))`` times the centre radius (d: the chords' angle) (the chords
+    straddle the centre circle: within +-0.35 mm of it for 14 capsules over 315 deg; the
+    chain's first and last vertex, the cylinders' inner face centres, lie
+    sqrt(R^2 + a^2) - R = 1.3 mm outside it)."""
+    ends, shapes = [], []
+    for phi, into in ((phi0, 1.0), (phi1, -1.0)):
+        tangent = np.array([-math.sin(phi), math.cos(phi), 0.0]) * into
+        foot = big * np.array([math.cos(phi), math.sin(phi), 0.0])
+        shapes.append(Cylinder(a, a, pose=Pose(tuple(foot + 0.5 * a * tangent),
+                                               quat_from_z_to(tangent))))
+        ends.append(foot + a * tangent)
+    gap = math.atan2(a, big)
+    inner = np.linspace(phi0 + gap, phi1 - gap, n_capsules + 1)[1:-1]
+    f = 2.0 / (1.0 + math.cos(0.5 * (inner[1] - inner[0]))) if len(inner) > 1 else 1.0
+    ring = f * big * np.stack([np.cos(inner), np.sin(inner), np.zeros_like(inner)], 1)
+    return shapes + capsule_chain(np.vstack([ends[0], ring, ends[1]]), a)
+
+
+SPHERE_POINTS = 96
+"""Points per ball of the banana's sim hulls (a Fibonacci lattice)."""
+
+
+def _sphere_lattice(n: int) -> tuple[np.ndarray, float]:
+    """``n`` unit vectors (a Fibonacci lattice) scaled so that their hull's facets
+    straddle the unit sphere, and the largest distance of the hull from the sphere."""
+    from scipy.spatial import ConvexHull
+
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    phi = math.pi * (3.0 - math.sqrt(5.0)) * k
+    r = np.sqrt(1.0 - z * z)
+    u = np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
+    d_min = float(-ConvexHull(u).equations[:, 3].max())  # nearest facet plane
+    f = 2.0 / (1.0 + d_min)
+    return f * u, f - 1.0
+
+
+def banana_sim_shapes(pieces: list[TaperedSegment]) -> list[Shape]:
+    """The banana for dynamics: between consecutive stations, the convex hull of the six
+    end balls of its three tapered segments (:func:`banana_pieces`, their order), as a
+    convex :class:`~sfx.geometry.Mesh` (balls sampled by :data:`SPHERE_POINTS` points,
+    scaled so that the hull straddles them: within +-1.4 % of a ball's radius, 0.16 mm).
+    The hull of the balls contains the three segments' union and fills the section's
+    flanks (<= 0.15 mm); pybullet erodes and re-inflates it by its hull margin."""
+    from scipy.spatial import ConvexHull
+
+    unit, _ = _sphere_lattice(SPHERE_POINTS)
+    n = len(pieces) // 3
+    out: list[Shape] = []
+    for k in range(n):
+        segs = [pieces[line * n + k] for line in range(3)]
+        pts = np.vstack([np.asarray(c) + r * unit for s in segs
+                         for c, r in ((s.a, s.ra), (s.b, s.rb))])
+        hull = ConvexHull(pts)
+        v = pts[hull.vertices]
+        out.append(Mesh(v, ConvexHull(v).simplices, concave=False))
+    return out
 
 
 def integrate(pieces: list[Piece] | tuple[Piece, ...], step: float

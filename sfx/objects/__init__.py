@@ -5,8 +5,9 @@
   energy (Eq. 1, 2) and how it moves, its goal condition, its collision geometry
   (:class:`RigidParts` or :class:`PointChain`), its shapes at a configuration, and an
   optional compiled energy (:class:`CompiledEnergy`).
-* ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody`, ``chain.py``
-  :class:`Chain` (with compiled kinematics), ``band.py`` :class:`Band`.
+* ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody` (and
+  :class:`ExactBody`: exact pieces and scripted escapes), ``chain.py`` :class:`Chain`
+  (with compiled kinematics), ``band.py`` :class:`Band`.
 * ``quaternion.py``: the one quaternion module (xyzw, Hamilton product).
 
 Conventions, in one place: SI units (m, kg, J, s; N/m for springs, N m/rad for torsion
@@ -27,7 +28,7 @@ from sfx.objects.base import (
 )
 from sfx.objects.chain import Chain
 from sfx.objects.point import PointMass
-from sfx.objects.rigid import RigidBody
+from sfx.objects.rigid import ExactBody, RigidBody
 
 G = 9.81
 """Standard gravity used by the 3D scenarios, m/s^2."""
@@ -45,6 +46,7 @@ __all__ = [
     "ObjectModel",
     "PointChain",
     "PointMass",
+    "ExactBody",
     "RigidBody",
     "RigidParts",
 ]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from sfx.objects.quaternion import quat_angle, random_quaternions, slerp
 if TYPE_CHECKING:
     from sfx.geometry import Shape
 
-__all__ = ["RigidBody", "SE3_SPACE"]
+__all__ = ["SE3_SPACE", "ExactBody", "RigidBody"]
 
 SE3_SPACE = CSpace((), True, 2, POSE_NAMES)
 """The C-space of a rigid body."""
@@ -122,3 +122,47 @@ class RigidBody:
 
         return CompiledEnergy(linear_energy, (np.array([2.0, self.mass * self.g]),))
 
+
+
+@dataclass(frozen=True, eq=False)
+class ExactBody(RigidBody):
+    """A rigid body whose solid is also described exactly, with scripted escapes.
+
+    Attributes (beyond :class:`RigidBody`'s)
+    ----------
+    pieces : the exact solid for the ``sdf`` backend (pieces of
+        :mod:`sfx.collision.sdf.shapes`, body frame, m), where ``shapes`` (pybullet
+        primitives) only approximate it; handed over as ``RigidParts.exact``.
+    bound : bounding radius of the pieces about the centre of mass (m): the body's
+        ``radius`` (and so :meth:`displacement`) covers both descriptions.
+    escapes : scripted escape motions (waypoints (n, 7) from a start to the goal region,
+        certified where they were made): :meth:`seed_paths` offers the ones that start at
+        the given start before the lift motions.
+    picture : shapes drawn for pictures (e.g. a mesh of the pieces; empty: ``shapes``).
+    """
+
+    pieces: tuple[Any, ...] = ()
+    bound: float = 0.0
+    escapes: tuple[Array, ...] = ()
+    picture: tuple[Shape, ...] = ()
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "_radius", max(self.radius, float(self.bound)))
+
+    def seed_paths(self, x0: Array, goal: Array, low: Array, high: Array) -> Iterator[Array]:
+        for path in self.escapes:
+            if np.allclose(path[0], x0):
+                yield np.asarray(path, dtype=float)
+        yield from super().seed_paths(x0, goal, low, high)
+
+    def geometry(self) -> RigidParts:
+        return RigidParts((tuple(self.shapes),), self.part_poses, pose_is_x=True,
+                          exact=(tuple(self.pieces),) if self.pieces else None)
+
+    def shapes_at(self, x: Array) -> list[list[Shape]]:
+        from sfx.geometry import Pose
+
+        pose = Pose.from_array(np.asarray(x, dtype=float)[:7].tolist())
+        shapes = self.picture or self.shapes
+        return [[replace(s, pose=pose.compose(s.pose)) for s in shapes]]

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from sfx.bowls import dynamics as D
+from sfx.bowls import arm as A
 from sfx.bowls import facts
 from sfx.bowls import perturbation as P
+from sfx.bowls import sim as D
 from sfx.errors import InvalidConfig, InvalidData, UnknownName
 
 
@@ -26,7 +27,7 @@ def test_profiles_compose(smoke):
     assert (quick.trials, paper.trials, smoke.trials) == (2, 8, 1)
     # the protocol is the same in every profile
     for c in (quick, paper, smoke):
-        assert c.beta_init == pytest.approx(list(P.BETA_INIT))
+        assert c.beta_init == pytest.approx(list(A.BETA_INIT))
         assert (c.tau_step, c.perturbed_joints) == (0.03, [2, 3, 5, 6, 7])
     assert P.load_config("quick", ["trials=3", "sim.friction=0.4"]).sim.friction == 0.4
     with pytest.raises(UnknownName, match="perturbation profile"):
@@ -67,14 +68,14 @@ def test_study_points():
 
 
 def test_mount_level_at_beta_init_and_follows_the_hand(smoke):
-    with P.ArmBowl("M", smoke) as w:
+    with A.ArmBowl("M", smoke) as w:
         bp = w.bowl_pose()
         axis = Rotation.from_quat(bp[3:]).apply([0.0, 0.0, 1.0])
         assert math.degrees(math.acos(min(1.0, axis[2]))) < 0.5
         assert math.degrees(math.acos(min(1.0, axis[2]))) < 1e-5
         # the mount: the hand's origin on the bowl axis at the gripper box's top
         hand = w.hand_pose()
-        top = P.mount_pose("M")
+        top = A.mount_pose("M")
         z_top = -Rotation.from_quat(top.quat).inv().apply(top.pos)[2]
         np.testing.assert_allclose(hand[:3], bp[:3] + z_top * axis, atol=1e-9)
         # drive joint 6 and 2: the bowl (a pybullet body) goes with the hand
@@ -84,7 +85,7 @@ def test_mount_level_at_beta_init_and_follows_the_hand(smoke):
         for _ in range(int(2.0 / smoke.sim.time_step)):
             w.step()
         assert np.max(np.abs(w.joints() - q)) < 1e-3
-        expect = Rotation.from_quat(w.hand_pose()[3:]) * Rotation.from_quat(P.mount_pose("M").quat)
+        expect = Rotation.from_quat(w.hand_pose()[3:]) * Rotation.from_quat(A.mount_pose("M").quat)
         body = w.frame_pose(w.bowl, w.bowl_com)
         assert (Rotation.from_quat(body[3:]) * expect.inv()).magnitude() < 1e-6
         assert np.linalg.norm(body[:3] - w.bowl_pose()[:3]) < 1e-6
@@ -95,19 +96,19 @@ def test_mount_level_at_beta_init_and_follows_the_hand(smoke):
 def test_escape_test_in_the_bowl_frame(smoke):
     r = P.escape_radius("S", smoke)
     assert r == facts.load().bowls["S"].widest[0]
-    assert not P.outside(np.array([0.03, 0.02, 0.02]), r)
-    assert not P.outside(np.array([0.0, 0.0, 0.5]), r)  # above the bowl: not yet out
-    assert P.outside(np.array([r + 1e-4, 0.0, 0.03]), r)
-    assert P.outside(np.array([0.01, 0.0, -1e-4]), r)
-    with P.ArmBowl("S", smoke) as w:
+    assert not A.outside(np.array([0.03, 0.02, 0.02]), r)
+    assert not A.outside(np.array([0.0, 0.0, 0.5]), r)  # above the bowl: not yet out
+    assert A.outside(np.array([r + 1e-4, 0.0, 0.03]), r)
+    assert A.outside(np.array([0.01, 0.0, -1e-4]), r)
+    with A.ArmBowl("S", smoke) as w:
         bp = w.bowl_pose()
         rb = Rotation.from_quat(bp[3:])
         for p_bowl, out in (((0.04, 0.0, 0.045), False), ((0.12, 0.0, 0.03), True),
                             ((0.0, 0.04, 0.045), False), ((0.0, 0.0, -0.05), True)):
             world = bp[:3] + rb.apply(p_bowl)
-            back = P.to_bowl_frame(bp, world)
+            back = A.to_bowl_frame(bp, world)
             np.testing.assert_allclose(back, p_bowl, atol=1e-12)
-            assert P.outside(back, r) == out
+            assert A.outside(back, r) == out
 
 
 def test_trapezoid_respects_the_limits():
@@ -116,9 +117,9 @@ def test_trapezoid_respects_the_limits():
     rng = np.random.default_rng(3)
     for _ in range(50):
         delta = rng.uniform(-1.0, 1.0, 7) * rng.uniform(0.001, 1.0)
-        v, a, T = P.trapezoid(delta, speed, accel)
+        v, a, T = A.trapezoid(delta, speed, accel)
         ts = np.linspace(0.0, T, 2001)
-        s = np.array([P.profile(t, v, a, T) for t in ts])
+        s = np.array([A.profile(t, v, a, T) for t in ts])
         assert s[0, 0] == pytest.approx(0.0)
         assert s[-1, 0] == pytest.approx(1.0)
         assert np.all(np.diff(s[:, 0]) >= -1e-12)
@@ -128,7 +129,7 @@ def test_trapezoid_respects_the_limits():
         # time-optimal for the limiting joint
         k = np.argmax(np.abs(delta) / np.minimum(speed, np.sqrt(accel * np.abs(delta))))
         assert T <= 2 * np.abs(delta[k]) / min(speed[k], math.sqrt(accel[k] * abs(delta[k]))) + 1e-9
-    assert P.trapezoid(np.zeros(7), speed, accel)[2] == 0.0
+    assert A.trapezoid(np.zeros(7), speed, accel)[2] == 0.0
 
 
 def _strip(t: P.TrialResult) -> dict:
@@ -194,7 +195,7 @@ def test_object_escapes_at_a_high_level(smoke):
     assert r.escape_time_s is not None
     assert 0.0 < r.escape_time_s <= r.sim_time_s
     end = np.asarray(r.end_com)
-    assert P.outside(end, P.escape_radius("S", cfg))
+    assert A.outside(end, P.escape_radius("S", cfg))
 
 
 @pytest.mark.slow
