@@ -49,9 +49,12 @@ def best_seed(problem: EscapeProblem, seed: int = 0, n_goals: int = 4) -> np.nda
     """The candidate seed path with the lowest certified cost, or None if none is valid."""
     rng = np.random.default_rng(seed)
     best, best_cost = None, np.inf
+    seen: set[bytes] = set()
     for path in candidates(problem, rng, n_goals):
-        if not problem.in_bounds(path).all():
-            continue
+        key = np.ascontiguousarray(path, dtype=float).tobytes()
+        if key in seen or not problem.in_bounds(path).all():
+            continue  # a model's motions that ignore the goal state come once per goal
+        seen.add(key)
         cert = problem.certify(path)
         if cert.valid and cert.cost < best_cost:
             best, best_cost = path, cert.cost
