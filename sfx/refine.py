@@ -135,6 +135,11 @@ def refine_bottleneck(
         idx = range(lo, hi + 1)
         delta = y - x
         new = {k: p[k] + math.cos(0.5 * math.pi * (k - i) / (w + 1)) ** 2 * delta for k in idx}
+        if not euclid:  # a plateau (neighbours at the bottleneck, e.g. a rigid body carried
+            # level): no single waypoint can go below it, so the tied ones move together
+            while hi + 1 < len(p) - 1 and e[hi + 1] >= bottleneck:
+                hi += 1
+                new[hi] = perturb(problem, p[hi], sigma, rng)
         new_e = {k: float(energy(v)) for k, v in new.items()}
         ok = all(v < bottleneck for v in new_e.values()) and all(
             problem.valid_one(v) for v in new.values())
