@@ -238,8 +238,28 @@ class EscapeProblem:
         ``edge_cache``: dense edge checks of earlier certificates, keyed by the edge's end
         points (bytes), filled here; a caller that certifies many paths sharing edges (the
         roadmap's successive best paths) checks each distinct edge once. The answer is the
-        same: an edge's check depends on its end points only."""
+        same: an edge's check depends on its end points only.
+
+        Without an ``edge_cache`` the last few certificates are remembered (keyed by the
+        path, the collision test, the resolution and the factor): a seed path is certified
+        by the seed search, the planner, the refinement and the result, and near contact
+        every dense check costs (a repeat reports the checks of the first time)."""
         path = np.asarray(path, dtype=float)
+        key = (np.ascontiguousarray(path).tobytes(), path.shape, id(self.collision),
+               self.resolution, self.certify_factor, self.start.tobytes(),
+               self.low.tobytes(), self.high.tobytes(), self.goal)
+        if edge_cache is not None:
+            return self._certify(path, edge_cache)
+        memo = self.__dict__.setdefault("_certificates", {})
+        if key not in memo:
+            if len(memo) >= 8:
+                memo.pop(next(iter(memo)))
+            memo[key] = self._certify(path, None)
+        return memo[key]
+
+    def _certify(self, path: np.ndarray,
+                 edge_cache: dict[tuple[bytes, bytes], tuple[bool, float]] | None
+                 ) -> Certificate:
         n0 = self.collision.n_queries
         if path.ndim != 2 or len(path) < 1 or not np.allclose(path[0], self.start):
             return Certificate(False, math.inf, math.inf, 0, "path does not begin at x_init")
