@@ -7,8 +7,9 @@ row::
     frame, label, body, k, coord, value
 
 ``body`` is ``object`` (the model's configuration, ``coord`` its coordinate names), an
-obstacle's name (its pose, ``coord`` in x y z qx qy qz qw) or ``param`` (per-frame
-scalars such as the simulation time). A JSON file beside the table records how the frames
+obstacle's name (its pose, ``coord`` in x y z qx qy qz qw), ``param`` (per-frame
+scalars such as the simulation time) or ``path.<name>`` (a path of the object, row-major:
+``k`` = waypoint x dim + coordinate, ``coord`` the coordinate's name). A JSON file beside the table records how the frames
 were made (generator, parameters, seed, sfx version). Files are written by atomic rename:
 a generator killed midway leaves the previous table, or none.
 """
@@ -48,6 +49,8 @@ class Frame:
     object : flat configuration x of the scenario's model (its coordinate order).
     obstacles : obstacle name -> 7-vector pose ``[x, y, z, qx, qy, qz, qw]``.
     params : per-frame scalars (simulation time in s, number of band points, ...).
+    paths : named paths of the object (n, dim) in its coordinates (e.g. a scripted escape
+        made with the frame), stored as body ``path.<name>``.
     """
 
     index: int
@@ -55,6 +58,7 @@ class Frame:
     object: np.ndarray
     obstacles: Mapping[str, np.ndarray] = field(default_factory=dict)
     params: Mapping[str, float] = field(default_factory=dict)
+    paths: Mapping[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass
@@ -115,6 +119,14 @@ class FrameSet:
                     rows.append((f.index, f.label, body, k, c, float(v)))
             for k, (c, v) in enumerate(f.params.items()):
                 rows.append((f.index, f.label, "param", k, c, float(v)))
+            for pname, path in f.paths.items():
+                a = np.asarray(path, float)
+                if a.ndim != 2 or a.shape[1] != len(names):
+                    raise ValueError(f"path {pname!r} of frame {f.index}: shape {a.shape}, "
+                                     f"expected (n, {len(names)})")
+                for k, v in enumerate(a.ravel()):
+                    rows.append((f.index, f.label, f"path.{pname}", k, names[k % len(names)],
+                                 float(v)))
         return pd.DataFrame(rows, columns=list(COLUMNS))
 
     def save(self, directory: str | Path) -> Path:
@@ -162,6 +174,11 @@ class FrameSet:
             obj = parts.pop("object")
             coords = obj["coord"].astype(str).tolist()
             params = parts.pop("param", None)
+            dim = len(obj)
+            paths = {b[5:]: p["value"].to_numpy(float).reshape(-1, dim)
+                     for b, p in list(parts.items()) if b.startswith("path.")}
+            for b in [b for b in parts if b.startswith("path.")]:
+                parts.pop(b)
             frames.append(Frame(
                 index=int(idx),
                 label=label,
@@ -169,6 +186,7 @@ class FrameSet:
                 obstacles={b: p["value"].to_numpy(float) for b, p in parts.items()},
                 params={} if params is None else dict(
                     zip(params["coord"].astype(str), params["value"].astype(float), strict=True)),
+                paths=paths,
             ))
         if [f.index for f in frames] != list(range(len(frames))):
             raise InvalidData(str(path), "frame", "*", [f.index for f in frames][:10], "indices 0..n-1 without gaps")
