@@ -12,8 +12,10 @@ KEYS_BEFORE = {  # config_key at commit 09c356e
     "scenario=ellipses estimator=grid": "68ac7da9e0cb557a16ee",
     "scenario=mask estimator=conservative": "7c6c2e225e3cfaca379b",
     "scenario=fish estimator=optimal": "f45f3005d3ed1deef4ef",
-    "scenario=bowl estimator=optimal": "f5be563fcfb18ebb9960",
-    "scenario=tori estimator=optimal": "75599637294f49266389",
+    # bowl and tori: new keys on purpose (issue 11: the measured geometry replaced the
+    # guessed one and its config fields; results on the old geometry must not be reused)
+    "scenario=bowl estimator=optimal": "d1b8c68bfbde2d161bc4",
+    "scenario=tori estimator=optimal": "3720ee8e2276400aa89c",
     "scenario=hook frame=3 seed=2 budget.time_s=5": "c7bfee8ebc9d74a7a745",
     "scenario=ellipses scenario.instance=random scenario.instance_seed=3": "f86f07efca2e1cf963c1",
 }

@@ -1,7 +1,6 @@
-# Tori with a sector cut away, resting in bowl S (fig-phys iii); e / (m g) in dm.
-# Geometry: sfx/scenarios/tori.py (bowls from sfx/scenarios/bowl.py). Lengths m, masses kg.
-# Every field, its default and its unit: the schema in sfx/scenarios/tori.py
-# (override any on the command line, e.g. scenario.<field>=<value>).
+# The cut tori encircling the handle plate of bowl S (fig-phys iii); e / (m g) in dm.
+# Every field, its default and its unit: the schemas in sfx/scenarios/tori.py and
+# sfx/scenarios/bowl.py (override any on the command line, e.g. scenario.cuts=[45,120]).
 defaults:
   - tori_schema
   - _self_

@@ -118,15 +118,20 @@ def bowl_collision(bowl: BowlFacts, obj: BowlObject, **kwargs) -> SdfCollision:
 
 
 def bowl_world(bowl: BowlFacts, n_azimuth: int = 96):
-    """A pybullet world of the same bowl for comparisons: the shell as a static concave
-    triangle mesh (:func:`revolve`, chords up to r (1 - cos(pi / n_azimuth)) inside the
-    surface) and the handle boxes."""
+    """A pybullet world of the same bowl (for pictures, the ``pybullet`` backend and
+    comparisons): the shell as a static concave triangle mesh (:func:`revolve`, chords up
+    to r (1 - cos(pi / n_azimuth)) inside the surface) and the handle boxes, with the
+    exact description (:class:`sfx.collision.sdf.SdfWorld`) as ``world.exact`` for the
+    ``sdf`` backend."""
+    from sfx.collision.sdf import SdfWorld
     from sfx.world import CollisionWorld
 
     world = CollisionWorld()
     verts, faces = revolve(shell_polygon(bowl), n_azimuth)
-    world.add_obstacle([Mesh(verts, faces, concave=True)], name="shell")
-    world.add_obstacle(handle_boxes(bowl), name="handle")
+    world.add_obstacle([Mesh(verts, faces, concave=True)], name="shell",
+                       color=(0.85, 0.85, 0.9, 1.0))
+    world.add_obstacle(handle_boxes(bowl), name="handle", color=(0.55, 0.55, 0.6, 1.0))
+    world.exact = SdfWorld((shell_solid(bowl),), tuple(handle_boxes(bowl)))
     return world
 
 
@@ -136,16 +141,17 @@ MAX_LIFT = 0.01
 
 @dataclass(frozen=True)
 class FreedStart:
-    """An authors' start pose checked against the exact geometry and freed.
+    """A start pose checked against the exact geometry and freed.
 
     ``pose``: the start pose moved by ``shift`` (m), ``[x, y, z, qx, qy, qz, qw]``;
     ``lift``: the least lift along +z that clears the geometry by the clearance (m; inf:
-    none up to :data:`MAX_LIFT`); ``shift``: the translation applied, ``(0, 0, lift)``
+    none up to the largest lift); ``shift``: the translation applied, ``(0, 0, lift)``
     or, where no lift frees the pose, the shortest freeing translation of
-    :func:`sfx.collision.sdf.least_translation`; ``distance``: certified (lower, upper) signed
-    distance of the object to the bowl at the authors' pose (m; negative: the depth of its
-    deepest point inside); ``freed_distance``: the same after the shift;
-    ``sim_distance``: the facts' value against the simulation mesh (pybullet).
+    :func:`sfx.collision.sdf.least_translation`; ``distance``: certified (lower, upper)
+    signed distance of the object to the bowl at the given pose (m; negative: the depth
+    of its deepest point inside); ``freed_distance``: the same after the shift;
+    ``sim_distance``: the facts' value against the simulation mesh (pybullet; NaN for a
+    pose that is not the authors').
     """
 
     obj: str
@@ -157,51 +163,75 @@ class FreedStart:
     freed_distance: tuple[float, float]
     sim_distance: float
 
+    @property
+    def by_translation(self) -> bool:
+        """Whether no lift freed it (a penetrated side face): the shortest translation."""
+        return not math.isfinite(self.lift)
+
+
+def free_pose(test: SdfCollision, x: np.ndarray, clearance: float = 1e-5,
+              max_lift: float = MAX_LIFT) -> tuple[np.ndarray, float, np.ndarray]:
+    """``x`` moved by the least lift that clears the exact geometry of ``test`` by
+    ``clearance`` (m) (:func:`sfx.collision.sdf.least_lift`), or, if no lift up to
+    ``max_lift`` (m) does (a penetrated side face of the plate), by the shortest freeing
+    translation up to ``max_lift`` (:func:`sfx.collision.sdf.least_translation`): the
+    freed pose, the lift (inf if none) and the shift applied. A pose that no such
+    translation frees raises :class:`~sfx.errors.InvalidConfig` (``max_shift``)."""
+    x = np.asarray(x, dtype=float)[:7]
+    lift = least_lift(test, x, clearance, max_lift=max_lift)
+    shift = (np.array([0.0, 0.0, lift]) if math.isfinite(lift)
+             else least_translation(test, x, clearance, max_shift=max_lift))
+    freed = x.copy()
+    freed[:3] += shift
+    return freed, float(lift), shift
+
 
 def free_start(obj: str, bowl: str, clearance: float = 1e-5,
-               facts: Facts | None = None) -> FreedStart:
-    """The authors' start pose of ``obj`` in ``bowl``, moved by the least lift that
-    clears the exact geometry by ``clearance`` (m) (:func:`sfx.collision.sdf.least_lift`), or, if
-    no lift up to :data:`MAX_LIFT` does (a penetrated side face of the plate), by the
-    shortest freeing translation (:func:`sfx.collision.sdf.least_translation`)."""
+               facts: Facts | None = None, pose: np.ndarray | None = None,
+               max_lift: float = MAX_LIFT) -> FreedStart:
+    """The authors' start pose of ``obj`` in ``bowl`` (or ``pose``, bowl frame), freed
+    by :func:`free_pose` (clearance and largest lift in m)."""
     f = facts if facts is not None else load()
     key = (obj, bowl)
     if key not in f.poses:
         raise UnknownName("start pose", f"{obj}/{bowl}", [f"{o}/{b}" for o, b in f.poses])
     start = f.poses[key]
     test = bowl_collision(f.bowls[bowl], make_object(obj, f))
-    x = start.pose7()
-    lift = least_lift(test, x, clearance, max_lift=MAX_LIFT)
-    shift = (np.array([0.0, 0.0, lift]) if math.isfinite(lift)
-             else least_translation(test, x, clearance))
-    freed = x.copy()
-    freed[:3] += shift
+    x = start.pose7() if pose is None else np.asarray(pose, dtype=float)[:7]
+    freed, lift, shift = free_pose(test, x, clearance, max_lift)
     before, after = test.clearance(np.stack([x, freed]))
     return FreedStart(obj, bowl, freed, lift, shift, (float(before[0]), float(before[1])),
-                      (float(after[0]), float(after[1])), start.min_distance)
+                      (float(after[0]), float(after[1])),
+                      start.min_distance if pose is None else math.nan)
+
+
+def problem_bounds(bowl: BowlFacts, radius: float, margin: float = 0.02
+                   ) -> tuple[np.ndarray, np.ndarray, GoalRegion]:
+    """C-space bounds (m) and goal region of an object of bounding radius ``radius``
+    (m) in ``bowl``: ``|x|, |y| <= w`` with ``w`` = the bowl's widest radius + radius +
+    ``margin`` (the object clears the bowl sideways), ``z`` from ``-(radius + margin)``
+    to the crest + 2 radius + ``margin`` (every escape over the rim needs less). Goal
+    ``H`` (Sec. IV): every position of the bounds with ``z <= -(radius + 1 mm)``, any
+    orientation: the object lies wholly below the bowl's lowest point (z = 0)."""
+    w = bowl.widest[0] + radius + margin
+    low = np.array([-w, -w, -(radius + margin)])
+    high = np.array([w, w, bowl.crest[1] + 2 * radius + margin])
+    return low, high, GoalRegion(tuple(low), (w, w, -(radius + 1e-3)))
 
 
 def escape_problem(obj: str, bowl: str, clearance: float = 1e-5,
                    facts: Facts | None = None, **kwargs) -> EscapeProblem:
     """The escape problem of ``obj`` from its freed start pose in ``bowl`` (E = m g z of
-    the centre of mass, Sec. III) with the exact collision test.
-
-    Bounds (m): ``|x|, |y| <= w`` with ``w`` = the bowl's widest radius + the object's
-    bounding radius + 2 cm (the object clears the bowl sideways), ``z`` from
-    ``-(radius + 2 cm)`` to the crest + 2 radius + 2 cm (every escape over the rim needs
-    less). Goal ``H`` (Sec. IV): every position of the bounds with ``z <= -(radius +
-    1 mm)``, any orientation: the object lies wholly below the bowl's lowest point (z =
-    0). ``kwargs`` go to :class:`SdfCollision`.
+    the centre of mass, Sec. III) with the exact collision test, bounds and goal of
+    :func:`problem_bounds`. ``kwargs`` go to :class:`SdfCollision`. (The ``bowl`` and
+    ``tori`` scenarios build the same problem, with scripted escapes as seeds.)
     """
     f = facts if facts is not None else load()
     item = make_object(obj, f)
     start = free_start(obj, bowl, clearance, f)
     b = f.bowls[bowl]
     test = bowl_collision(b, item, **kwargs)
-    w = b.widest[0] + item.radius + 0.02
-    low = np.array([-w, -w, -(item.radius + 0.02)])
-    high = np.array([w, w, b.crest[1] + 2 * item.radius + 0.02])
-    goal = GoalRegion(tuple(low), (w, w, -(item.radius + 1e-3)))
+    low, high, goal = problem_bounds(b, item.radius)
     return EscapeProblem(model=item.model(), collision=test, low=low, high=high,
                          start=start.pose, goal=goal,
                          resolution=default_resolution(test.min_feature),

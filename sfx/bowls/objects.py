@@ -64,7 +64,7 @@ from sfx.collision.sdf import (
 )
 from sfx.errors import InvalidConfig, UnknownName
 from sfx.geometry import Cylinder, Mesh, Pose, Shape, Sphere, capsule_chain, quat_from_z_to
-from sfx.models import G, RigidBody
+from sfx.objects import ExactBody, G
 
 __all__ = ["OBJECT_NAMES", "BowlObject", "integrate", "make_object"]
 
@@ -125,9 +125,15 @@ class BowlObject:
             vecs[:, 2] *= -1
         return tuple(float(v) for v in Rotation.from_matrix(vecs).as_quat())
 
-    def model(self, g: float = G) -> RigidBody:
-        """The rigid-body model (E = m g z of the centre of mass) on :attr:`sim_shapes`."""
-        return RigidBody(shapes=self.sim_shapes, mass=self.mass, g=g)
+    def model(self, g: float = G, escapes: tuple[np.ndarray, ...] = ()) -> ExactBody:
+        """The rigid-body model (E = m g z of the centre of mass, Sec. III): the exact
+        :attr:`pieces` for the ``sdf`` backend, :attr:`sim_shapes` for pybullet, the
+        pieces' mesh for pictures, and scripted ``escapes`` (waypoints from a start pose
+        into the goal region) offered as seed paths."""
+        verts, faces = self.mesh()
+        return ExactBody(shapes=self.sim_shapes, mass=self.mass, g=g, pieces=self.pieces,
+                         bound=self.radius, escapes=tuple(escapes),
+                         picture=(Mesh(verts, faces, concave=True),))
 
     def mesh(self, n: int = 24) -> tuple[np.ndarray, np.ndarray]:
         """A triangle mesh (vertices (V, 3) m, faces (F, 3)) of the pieces for pictures:

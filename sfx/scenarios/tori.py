@@ -1,168 +1,95 @@
-"""Tori with a sector cut away, resting in bowl S (figure ``fig-phys`` iii): e / (m g) in dm.
+"""The cut tori of the physical experiment in bowl S (figure ``fig-phys`` iii): e / (m g)
+in dm.
 
-The bowls, the flange, the simulation and the problem are those of
-:mod:`sfx.scenarios.bowl` (shared builder, same config fields); here the object is a solid
-torus of centre-circle radius ``torus_radius`` = 4.2 cm and tube radius ``tube_radius`` =
-1.05 cm (outer diameter 10.5 cm, 2.1 cm thick) with a sector of ``cut`` degrees (45, 60,
-90, 120) cut away, centred on the torus' +x axis. Its mass is proportional to the
-remaining arc: ``mass_45`` = 38 g at 45 degrees, 29 g at 120.
+Each torus (:mod:`sfx.bowls.objects`: centre-circle radius 42.1 mm, tube radius 10.5 mm,
+flat cut faces, the gap as modelled: 44.7 / 60.4 / 89.65 / 119.3 deg; 38 / 36 / 33 /
+29 g) lies in bowl S (:mod:`sfx.scenarios.bowl`: the measured shell with the handle)
+*encircling the handle plate*: the authors' start pose has the ring level, its centre on
+the bowl axis, the tube on the wall. It can only escape by passing the 10 x 20 mm plate
+through its cut (the narrow passage whose width should set how fast planners converge),
+then over the rim; the blocks and the gripper above the plate stop a straight lift, so
+there is no lift-out bound, and its centre of mass lies in the hole, so there is no
+centre-of-mass bound either. Its scripted escape (:func:`sfx.bowls.escapes.torus_path`:
+turned so that the gap faces the exit's opposite, tilted, slid out) is the certified
+bound that seeds the planners.
 
-Geometry (16 primitives, the most one simulated pybullet body keeps): the cut faces are
-flat, as on the printed objects: at each end a cylinder of the tube radius and of length
-one tube radius, its axis the torus' tangent at the cut and its outer face in the cut
-plane; between them ``n_segments`` = 14 capsules whose end spheres sit on the cylinders'
-inner face centres (so no sphere pokes into the cut) and whose inner vertices lie on the
-centre circle (chord sag < 0.8 mm). The straight end pieces stand out of the true torus
-by at most sqrt((R + r)^2 + r^2) - (R + r) = 1.0 mm at their inner faces. The model's
-origin is its centre of mass (on the -x axis, 6-18 mm from the torus centre, computed on
-a 1 mm grid and checked against the sector centroid (R + r^2 / (4 R)) sin(a/2) / (a/2) of
-a solid torus sector of angle a in the tests).
-
-Frames: one per cut (labels ``cut45``, ``cut60``, ``cut90``, ``cut120``), the torus
-dropped flat (tilted by ``drop_tilt_deg``, seeded heading) into bowl ``bowl`` and settled
-by simulation, lifted free of the planning geometry. No reference: the escape passes the
-rim through the cut, a narrow passage whose width sets how fast planners converge (the
-anytime trace of each run records the convergence); the centre of mass lies in the hole,
-so there is no simple lower bound either. ``info["pure_lift"]`` is the certified upper
-bound of the straight lift over the rim's crest (see :mod:`sfx.scenarios.bowl`).
+Frames: ``cut45``, ``cut60``, ``cut90``, ``cut120`` (the nominal cuts), from the start or
+settled frame set exactly as the bowl scenario's (same fields, same params).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
-from sfx.geometry import Cylinder, Pose, Shape, capsule_chain, quat_from_z_to
 from sfx.objects import RigidBody
 from sfx.scenarios.base import ScenarioSpec, Scene
 from sfx.scenarios.bowl import (
-    IDENTITY7,
     BowlParams,
-    Item,
-    bowl_index,
+    build_point,
     check_params,
-    check_positive,
-    make_item,
-    make_scene,
-    pybullet_version,
-    settle,
+    frame_meta,
+    freed_frame,
+    with_escape,
 )
+
+CUTS = (45, 60, 90, 120)
+"""The nominal cuts (deg); the objects are ``torus_<cut>``, the labels ``cut<cut>``."""
 
 
 @dataclass
 class ToriScenario(BowlParams):
-    """Cut tori in one bowl; see the module docstring.
+    """Cut tori in bowl S; see the module docstring.
 
     Attributes
     ----------
-    bowl : the bowl (one of ``bowls``). cuts_deg : the cut-away sectors, degrees.
-    torus_radius, tube_radius : m. mass_45 : kg at a 45 degree cut (mass is proportional
-    to the remaining arc). n_segments : capsules along the remaining arc (<= 14).
+    cuts : a subset of 45, 60, 90, 120 (deg, the nominal cuts).
     """
 
     name: str = "tori"
-    bowl: str = "S"
-    cuts_deg: list[float] = field(default_factory=lambda: [45.0, 60.0, 90.0, 120.0])
-    torus_radius: float = 0.042
-    tube_radius: float = 0.0105
-    mass_45: float = 0.038
-    n_segments: int = 14
+    cuts: list[int] = field(default_factory=lambda: list(CUTS))
 
 
 def check(cfg: ToriScenario) -> None:
     """Validate the config (raises :class:`InvalidConfig` naming the field)."""
     check_params(cfg)
-    bowl_index(cfg, cfg.bowl, "scenario.bowl")
-    check_positive(cfg, "torus_radius", "tube_radius", "mass_45")
-    if not cfg.tube_radius < cfg.torus_radius:
-        raise InvalidConfig("scenario.tube_radius", cfg.tube_radius,
-                            f"< torus_radius = {cfg.torus_radius} m")
-    if not (isinstance(cfg.n_segments, int) and 2 <= cfg.n_segments <= 14):
-        raise InvalidConfig("scenario.n_segments", cfg.n_segments, "an integer in 2..14")
-    if not cfg.cuts_deg or len(set(cfg.cuts_deg)) != len(cfg.cuts_deg):
-        raise InvalidConfig("scenario.cuts_deg", cfg.cuts_deg, "a non-empty list of distinct angles")
-    for i, c in enumerate(cfg.cuts_deg):
-        if not 0.0 < c < 300.0:
-            raise InvalidConfig(f"scenario.cuts_deg[{i}]", c, "an angle in (0, 300) degrees")
+    if (not cfg.cuts or len(set(cfg.cuts)) != len(cfg.cuts)
+            or any(c not in CUTS for c in cfg.cuts)):
+        raise InvalidConfig("scenario.cuts", cfg.cuts,
+                            f"a non-empty list of distinct cuts from {list(CUTS)} (deg)")
 
 
-def torus_mass(cfg: ToriScenario, cut_deg: float) -> float:
-    """Mass (kg), proportional to the remaining arc, ``mass_45`` at a 45 degree cut."""
-    return cfg.mass_45 * (360.0 - cut_deg) / 315.0
-
-
-def cut_torus_shapes(radius: float, tube: float, cut_deg: float, n_segments: int) -> list[Shape]:
-    """A torus (axis z, centre at the origin) with ``cut_deg`` cut away around +x.
-
-    Flat cut faces: two end cylinders plus a capsule chain (see the module docstring).
-    """
-    half = 0.5 * math.radians(cut_deg)
-    ends = []
-    for phi, sign in ((half, 1.0), (2 * math.pi - half, -1.0)):
-        p = radius * np.array([math.cos(phi), math.sin(phi), 0.0])
-        tangent = sign * np.array([-math.sin(phi), math.cos(phi), 0.0])  # into the body
-        ends.append((p, tangent))
-    shapes: list[Shape] = [
-        Cylinder(tube, tube, pose=Pose(tuple(p + 0.5 * tube * d), quat_from_z_to(d)))
-        for p, d in ends
-    ]
-    delta = math.atan2(tube, radius)
-    a = np.linspace(half + delta, 2 * math.pi - half - delta, n_segments + 1)[1:-1]
-    inner = np.stack([radius * np.cos(a), radius * np.sin(a), np.zeros_like(a)], 1)
-    (p0, d0), (p1, d1) = ends
-    pts = np.vstack([p0 + tube * d0, inner, p1 + tube * d1])
-    return shapes + capsule_chain(pts, tube)
-
-
-def torus_item(cfg: ToriScenario, cut_deg: float) -> Item:
-    """The cut torus as an :class:`Item` about its centre of mass."""
-    shapes = cut_torus_shapes(cfg.torus_radius, cfg.tube_radius, cut_deg, cfg.n_segments)
-    return make_item(f"torus_cut_{cut_deg:g}", shapes, torus_mass(cfg, cut_deg))
-
-
-def label_of(cut_deg: float) -> str:
-    return f"cut{cut_deg:g}"
-
-
-def make_frame(cfg: ToriScenario, cut_deg: float, index: int = 0) -> Frame:
-    """The frame of the torus with ``cut_deg`` cut away, settled in bowl ``cfg.bowl``."""
-    key = (int(cfg.seed), 100 + bowl_index(cfg, cfg.bowl), int(round(cut_deg * 1000)))
-    rng = np.random.default_rng(key)
-    pose, params = settle(cfg, cfg.bowl, torus_item(cfg, cut_deg), rng)
-    obstacles = {"bowl": IDENTITY7.copy(), "flange": IDENTITY7.copy()}
-    return Frame(index, label_of(cut_deg), pose, obstacles, dict(params, cut_deg=cut_deg))
+def label_of(cut: int) -> str:
+    return f"cut{cut}"
 
 
 def make_frames(cfg: ToriScenario) -> FrameSet:
-    """One frame per cut, in the order of ``cuts_deg``."""
+    """One frame per cut, in the order of ``cuts``."""
     check(cfg)
-    frames = [make_frame(cfg, float(c), i) for i, c in enumerate(cfg.cuts_deg)]
-    meta = {"how": f"pybullet forward simulation: each cut torus dropped flat into bowl "
-                   f"{cfg.bowl} and settled; lifted free of the planning geometry (param lift)",
-            "generator": "sfx.scenarios.tori.make_frames", "seed": cfg.seed,
-            "pybullet": pybullet_version()}
-    return FrameSet("tori", frames, meta, coords=list(RigidBody.coordinate_names))
+    freed = [freed_frame(cfg, f"torus_{c}", "S", i, label_of(c))
+             for i, c in enumerate(cfg.cuts)]
+    frames = [with_escape(cfg, fr, f"torus_{c}", "S")
+              for fr, c in zip(freed, cfg.cuts, strict=True)]
+    return FrameSet("tori", frames, frame_meta(cfg, "tori"),
+                    coords=list(RigidBody.coordinate_names))
 
 
 def build(cfg: ToriScenario, frame: Frame) -> Scene:
     """The scene of one cut torus (no reference: see the module docstring)."""
     check(cfg)
-    cut = frame.params.get("cut_deg")
-    if cut is None or label_of(cut) != frame.label:
-        raise InvalidConfig("frame", frame.label, f"a label of {[label_of(c) for c in cfg.cuts_deg]}")
-    scene = make_scene(cfg, cfg.bowl, torus_item(cfg, float(cut)), frame, "tori")
-    scene.reference_note = ("none: the torus escapes through a narrow passage (the rim through "
-                            "its cut); its centre of mass lies in the hole (no simple bound)")
-    scene.info["cut_deg"] = float(cut)
+    cuts = {label_of(c): c for c in cfg.cuts}
+    if frame.label not in cuts:
+        raise InvalidConfig("frame", frame.label, f"a label of {list(cuts)}")
+    scene = build_point(cfg, frame, f"torus_{cuts[frame.label]}", "S")
+    scene.reference_note = ("none: the torus must pass the plate through its cut; no lift-out "
+                            "(the blocks above the post), no centre-of-mass bound (it lies in "
+                            "the hole); info: scripted")
+    scene.info["cut_deg"] = float(cuts[frame.label])
     return scene
 
 
 SPEC = ScenarioSpec(
     name="tori", schema=ToriScenario, make_frames=make_frames, build=build,
-    description="tori with a 45/60/90/120 degree sector cut away, resting in bowl S "
-                "(fig-phys iii); e / (m g) in dm",
-)
+    description="tori with a 45/60/90/120 degree cut encircling the handle plate of bowl S "
+                "(fig-phys iii); e / (m g) in dm", collision="sdf")
