@@ -9,3 +9,5 @@ defaults:
 
 name: paper
 trials: 8
+tau_step: 0.03               # -, the protocol (quick is coarser)
+configs_per_level: 10        # -, the protocol

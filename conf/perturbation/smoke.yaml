@@ -6,6 +6,7 @@ defaults:
 
 name: smoke
 trials: 1
+tau_step: 0.03
 configs_per_level: 3
 tau_max: 0.06
 dwell_s: 0.1

@@ -521,3 +521,126 @@ def run_study(cfg: PerturbationConfig, points: list[tuple[str, str]] | None = No
     for i, (o, b) in enumerate(points):
         res[(o, b)] = PerturbationResult(o, b, cfg, out[i * cfg.trials:(i + 1) * cfg.trials])
     return res
+
+
+# ----------------------------------------------------------------------------- result store
+
+STORE_FOLDER = "perturbation"
+"""Trial sets live in ``<store>/perturbation/<key>.json`` (16 hex digits of
+:meth:`PerturbationConfig.key`), beside the escape runs' ``<store>/<scenario>/<20 hex
+digits>.json``: :class:`sfx.store.ResultStore` does not list them, and its keys are
+unchanged."""
+
+
+def stored_path(store: str | Path, obj: str, bowl: str, cfg: PerturbationConfig) -> Path:
+    """Where the trial set of ``obj`` in ``bowl`` under ``cfg`` is stored."""
+    return Path(store) / STORE_FOLDER / f"{cfg.key(obj, bowl)}.json"
+
+
+def run_stored(obj: str, bowl: str, cfg: PerturbationConfig, store: str | Path = "results",
+               n_jobs: int = 1, force: bool = False) -> PerturbationResult:
+    """One trial set through the result store: the stored record of the same key
+    (:meth:`PerturbationConfig.key`: every field but ``name`` and ``trials``) is read and
+    only its missing trials run, ``n_jobs`` at a time, the record rewritten (atomically)
+    after each batch, so that a killed run resumes where it stopped; ``force`` runs
+    every trial again. A record with more trials than ``cfg.trials`` answers with its
+    first ``cfg.trials`` and is left as it is."""
+    from sfx.store import write_atomic
+
+    check_point(obj, bowl)
+    path = stored_path(store, obj, bowl, cfg)
+    previous = None
+    if path.exists() and not force:
+        previous = PerturbationResult.from_json(path.read_text())
+    have = {t.trial for t in previous.trials} if previous is not None else set()
+    todo = [k for k in range(cfg.trials) if k not in have]
+    if not todo and previous is not None:
+        keep = [t for t in previous.trials if t.trial < cfg.trials]
+        return PerturbationResult(obj, bowl, cfg, sorted(keep, key=lambda t: t.trial))
+    step = max(int(n_jobs), 1)
+    for i in range(0, len(todo), step):
+        batch = todo[i:i + step]
+        new = _map([(obj, bowl, cfg, k) for k in batch], n_jobs)
+        old = [] if previous is None else list(previous.trials)
+        trials = sorted(old + new, key=lambda t: t.trial)
+        previous = PerturbationResult(obj, bowl, cfg, trials)
+        write_atomic(path, previous.to_json())
+    assert previous is not None
+    return PerturbationResult(obj, bowl, cfg,
+                              [t for t in previous.trials if t.trial < cfg.trials])
+
+
+def stored_study(cfg: PerturbationConfig, store: str | Path = "results",
+                 points: list[tuple[str, str]] | None = None, n_jobs: int = 1,
+                 ) -> dict[tuple[str, str], PerturbationResult]:
+    """:func:`run_stored` for every point (default :func:`study_points`): the missing
+    trials of all points run together, spread over ``n_jobs`` processes, each point's
+    record written when its trials are done."""
+    from sfx.store import write_atomic
+
+    points = study_points() if points is None else points
+    for o, b in points:
+        check_point(o, b)
+    previous: dict[tuple[str, str], PerturbationResult | None] = {}
+    jobs = []
+    for o, b in points:
+        path = stored_path(store, o, b, cfg)
+        prev = PerturbationResult.from_json(path.read_text()) if path.exists() else None
+        previous[(o, b)] = prev
+        have = {t.trial for t in prev.trials} if prev is not None else set()
+        jobs += [(o, b, cfg, k) for k in range(cfg.trials) if k not in have]
+    out = _map(jobs, n_jobs)
+    new: dict[tuple[str, str], list[TrialResult]] = {}
+    for (o, b, _, _), t in zip(jobs, out, strict=True):
+        new.setdefault((o, b), []).append(t)
+    res = {}
+    for o, b in points:
+        prev = previous[(o, b)]
+        trials = sorted(([] if prev is None else list(prev.trials)) + new.get((o, b), []),
+                        key=lambda t: t.trial)
+        full = PerturbationResult(o, b, cfg, trials)
+        if (o, b) in new:
+            write_atomic(stored_path(store, o, b, cfg), full.to_json())
+        res[(o, b)] = PerturbationResult(o, b, cfg, [t for t in trials if t.trial < cfg.trials])
+    return res
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m sfx.bowls.perturbation [--profile quick] [--point S/tennis_ball ...]
+    [--store results] [--jobs 2] [overrides ...]``: the trial sets of the given points
+    (default all 16; a point is ``<bowl>/<object>`` or ``<torus>``, e.g. ``S/torus_45``)
+    through the result store; prints one JSON summary line per point."""
+    import argparse
+    import sys
+
+    from sfx.errors import SfxError
+
+    ap = argparse.ArgumentParser(prog="python -m sfx.bowls.perturbation",
+                                 description=main.__doc__)
+    ap.add_argument("--profile", default="quick", help="conf/perturbation/<profile>.yaml")
+    ap.add_argument("--point", action="append", default=None,
+                    help="<bowl>/<object>, e.g. S/tennis_ball (repeatable; default: all 16)")
+    ap.add_argument("--store", default="results")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("overrides", nargs="*", help="config overrides, e.g. trials=4 tau_step=0.06")
+    a = ap.parse_args(argv)
+    try:
+        cfg = load_config(a.profile, a.overrides)
+        points = None
+        if a.point:
+            points = []
+            for p in a.point:
+                bowl, _, obj = p.partition("/")
+                check_point(obj, bowl)
+                points.append((obj, bowl))
+        res = stored_study(cfg, a.store, points, a.jobs)
+    except SfxError as err:
+        sys.stderr.write(f"error: {err}\n")
+        return 2
+    for r in res.values():
+        sys.stdout.write(json.dumps(r.summary(), default=_jsonable) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

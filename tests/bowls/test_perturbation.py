@@ -25,10 +25,13 @@ def test_profiles_compose(smoke):
     assert P.load_config("default") == P.PerturbationConfig()
     quick, paper = P.load_config("quick"), P.load_config("paper")
     assert (quick.trials, paper.trials, smoke.trials) == (2, 8, 1)
-    # the protocol is the same in every profile
+    # the protocol's joints and start in every profile; paper keeps its levels, quick is
+    # coarser (0.06 and 3 configurations per level: the reproduce budget)
     for c in (quick, paper, smoke):
         assert c.beta_init == pytest.approx(list(A.BETA_INIT))
-        assert (c.tau_step, c.perturbed_joints) == (0.03, [2, 3, 5, 6, 7])
+        assert c.perturbed_joints == [2, 3, 5, 6, 7]
+    assert (paper.tau_step, paper.configs_per_level, paper.trials) == (0.03, 10, 8)
+    assert (quick.tau_step, quick.configs_per_level) == (0.06, 3)
     assert P.load_config("quick", ["trials=3", "sim.friction=0.4"]).sim.friction == 0.4
     with pytest.raises(UnknownName, match="perturbation profile"):
         P.load_config("fastest")
@@ -205,3 +208,31 @@ def test_quick_trial_of_the_ball_escapes():
     assert not r.censored
     assert 0.0 < r.tau < cfg.tau_max
     assert r.sim_to_real > 1.0
+
+
+def test_trial_sets_through_the_store_resume(smoke, tmp_path, capsys):
+    cfg = dataclasses.replace(smoke, trials=1)
+    first = P.run_stored("glue_stick", "L", cfg, tmp_path)
+    path = P.stored_path(tmp_path, "glue_stick", "L", cfg)
+    assert path.exists()
+    assert path.parent.name == "perturbation"
+    assert P.PerturbationResult.from_json(path.read_text()).to_json() == first.to_json()
+    # the escape runs' store does not list it (its keys are 20 hex digits)
+    from sfx.store import ResultStore
+
+    assert ResultStore(tmp_path).entries() == []
+    # a second call reads it; more trials run only the missing one and rewrite the record
+    again = P.run_stored("glue_stick", "L", cfg, tmp_path)
+    assert again.to_json() == first.to_json()
+    more = P.run_stored("glue_stick", "L", dataclasses.replace(cfg, trials=2), tmp_path)
+    assert dataclasses.asdict(more.trials[0]) == dataclasses.asdict(first.trials[0])
+    assert len(P.PerturbationResult.from_json(path.read_text()).trials) == 2
+    # the command line: the stored record answers (no trial runs), one JSON line per point
+    assert P.main(["--profile", "smoke", "--point", "L/glue_stick", "--store", str(tmp_path),
+                   "trials=2"]) == 0
+    line = capsys.readouterr().out.strip()
+    assert '"obj": "glue_stick"' in line
+    assert '"n_trials": 2' in line
+    assert P.main(["--profile", "smoke", "--point", "XL/glue_stick", "--store",
+                   str(tmp_path)]) == 2
+    assert "bowl" in capsys.readouterr().err
