@@ -95,10 +95,18 @@ class ProfileConfig:
     qual_seeds: int = 2
     qual_frame_step: int = 2
     phys_time_s: float = 5.0
-    """Bowls (fig-phys ii): s per run and runs per object and bowl."""
+    """Bowls (fig-phys ii): s per run (the safety net with ``phys_iterations``) and runs
+    per object and bowl."""
     phys_seeds: int = 3
+    phys_iterations: dict[str, int] = field(default_factory=dict)
+    """Bowls: planner iterations per run by planner name (``bitstar``); empty: wall-clock
+    budgets of ``phys_time_s``."""
     tori_time_s: float = 15.0
     """Tori (fig-phys iii): s per run (``phys_seeds`` runs per torus)."""
+    tori_iterations: dict[str, int] = field(default_factory=dict)
+    """Tori: planner iterations per run by planner name; empty: ``tori_time_s``."""
+    phys_perturbation: str = "quick"
+    """The perturbation trials' profile (``conf/perturbation/<name>.yaml``)."""
 
 
 @dataclass

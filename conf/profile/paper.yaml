@@ -21,3 +21,4 @@ qual_frame_step: 1
 phys_time_s: 200.0      # fig-phys: 8 runs per point
 phys_seeds: 8
 tori_time_s: 200.0
+phys_perturbation: paper   # the protocol: 8 trials, levels every 0.03, 10 configurations

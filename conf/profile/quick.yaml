@@ -8,7 +8,7 @@
 #   hook frame B: 7 configurations x 3 runs x 15 s          = 21 runs x 16 s ~ 2.8 min
 #   band: 7 n_b x 2 configurations x 1 run x 15 s           = 14 runs x 17 s ~ 2.0 min
 #   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 3 s = 66 x 6.5 s ~ 3.6 min
-#   bowls 12 x 3 runs x 5 s (x 8 s) + tori 4 x 3 runs x 12 s (x 15 s)       ~ 3.9 min
+#   bowls and tori: 16 x 3 runs x 500 BIT* iterations + 16 x 2 perturbation trials ~ 5 min
 #   notebook and worker start-up, references, key-frame pictures              ~ 2 min
 #   total                                                                    ~ 25 min
 defaults: [profile_schema, _self_]
@@ -28,6 +28,9 @@ band_seeds: 1
 qual_time_s: 3.0
 qual_seeds: 2
 qual_frame_step: 4
-phys_time_s: 5.0
+phys_time_s: 60.0       # s, safety net; fig-phys ii: 12 points x 3 seeds
 phys_seeds: 3
-tori_time_s: 12.0
+phys_iterations: {bitstar: 500}       # BIT* + seed + refine: ~1-6 s per run
+tori_time_s: 60.0       # s, safety net; fig-phys iii: 4 tori x 3 seeds
+tori_iterations: {bitstar: 500}
+phys_perturbation: quick              # conf/perturbation/quick.yaml: 2 trials per point

@@ -16,6 +16,9 @@ band_seeds: 1
 qual_time_s: 1.0        # s per run; every 22nd frame and A-D (mask 5, fish 7 frames)
 qual_seeds: 1
 qual_frame_step: 22
-phys_time_s: 0.5        # s per run after the certified seed, 12 object/bowl frames
+phys_time_s: 30.0       # s, safety net; 12 object/bowl frames
 phys_seeds: 1
-tori_time_s: 0.5        # s per run, 4 tori
+tori_time_s: 30.0       # s, safety net; 4 tori
+phys_iterations: {bitstar: 50}   # the seed's certificate and a few refinement steps
+tori_iterations: {bitstar: 50}
+phys_perturbation: smoke

@@ -7,6 +7,8 @@ Frame labels map to the recorded file's names: ``S/tennis_ball`` -> object ``bal
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
@@ -63,5 +65,131 @@ def correlations(merged: pd.DataFrame, method: str, n_boot: int = 10_000) -> pd.
                 continue
             rows.append({**base, **correlation(ok[col].to_numpy(),
                                                ok["perturbation_level_mean"].to_numpy(),
+                                               n_boot=n_boot)})
+    return pd.DataFrame(rows)
+
+
+def method(prof: Any, study: str) -> tuple[tuple[str, str, str, tuple[str, ...]], float, str]:
+    """The configuration (:data:`sfx.studies.quantitative.BITSTAR_SFX` with the iteration
+    budget of ``prof.<study>_iterations`` when the profile has one), the time budget per
+    run (s; the safety net with iterations) and the budget in words, for ``study``
+    ``phys`` (the bowls) or ``tori``."""
+    from sfx.studies.quantitative import BITSTAR_SFX
+
+    label, est, planner, extra = BITSTAR_SFX
+    time_s = float(getattr(prof, f"{study}_time_s"))
+    its = dict(getattr(prof, f"{study}_iterations", None) or {})
+    if planner in its:
+        n = int(its[planner])
+        return ((label, est, planner, (*extra, f"budget.iterations={n}")), time_s,
+                f"{n} BIT* iterations per run (time limit {time_s:g} s as a safety net)")
+    return (label, est, planner, extra), time_s, f"{time_s:g} s per run"
+
+
+def bounds(scenario: str) -> pd.DataFrame:
+    """Per frame of ``bowl`` or ``tori``: the references and bounds of its scene in dm
+    (e / (m g)): ``reference_dm`` (the ball's exact value), ``lower_bound_dm`` (the
+    centre-of-mass bound, where it holds), ``lift_out_dm`` (a certified lift-out, where
+    one exists), ``scripted_dm`` (the certified scripted escape that seeds the runs),
+    and the freeing of the start pose (``free_lift_mm``, ``free_by_translation``,
+    ``free_shift_mm``, ``start_distance_mm``)."""
+    from sfx.config import compose
+    from sfx.scenarios import frames_of, load_scene
+
+    cfg = compose([f"scenario={scenario}"]).scenario
+    fs = frames_of(cfg)
+    rows = []
+    for f in fs.frames:
+        with load_scene(cfg, f.index, frames=fs) as scene:
+            s = scene.energy_scale
+            info = scene.info
+            obj, tool = recorded_names(f.label)
+            p = f.params
+            rows.append({
+                "label": f.label, "object": obj, "tool": tool,
+                "reference_dm": np.nan if scene.reference is None else scene.reference / s,
+                "lower_bound_dm": info.get("lower_bound", np.nan) / s,
+                "lift_out_dm": info.get("lift_out", np.nan) / s,
+                "scripted_dm": info["scripted"] / s,
+                "free_lift_mm": 1e3 * p["free_lift"],
+                "free_by_translation": bool(p["free_by_translation"]),
+                "free_shift_mm": 1e3 * float(np.linalg.norm(
+                    [p["free_shift_x"], p["free_shift_y"], p["free_shift_z"]])),
+                "start_distance_mm": 1e3 * p["start_distance"],
+            })
+    out = pd.DataFrame(rows)
+    out["lift_out_dm"] = out["lift_out_dm"].where(np.isfinite(out["lift_out_dm"]))
+    return out
+
+
+def time_to_within(results: list[Any], fraction: float = 0.02) -> list[float]:
+    """Per run: the time (s, the trace's clock: the seed search included) at which its
+    best certified cost first came within ``fraction`` of its final value (inf: no
+    path)."""
+    out = []
+    for r in results:
+        final = r.escape_energy
+        if not np.isfinite(final):
+            out.append(np.inf)
+            continue
+        t = [float(row[0]) for row in r.trace] + [float(r.wall_time_s)]
+        c = [float(row[2]) for row in r.trace] + [float(final)]
+        out.append(next(ti for ti, ci in zip(t, c, strict=True)
+                        if ci <= final * (1 + fraction) + 1e-15))
+    return out
+
+
+def trial_tables(results: dict[tuple[str, str], Any]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """From :func:`sfx.bowls.perturbation.stored_study`'s results: one row per trial
+    (``tau`` NaN when censored, wall / CPU / simulated seconds, simulated-to-real ratio)
+    and one per point (``sim_tau_mean``, ``sim_tau_std`` over the uncensored trials,
+    ``sim_censored``), with the recorded file's ``object`` / ``tool`` names."""
+    trials, points = [], []
+    for (obj, bowl), res in results.items():
+        name = f"cut{obj[6:]}" if obj.startswith("torus_") else f"{bowl}/{obj}"
+        o, tool = recorded_names(name)
+        for t in res.trials:
+            trials.append({"object": o, "tool": tool, "trial": t.trial,
+                           "tau": np.nan if t.tau is None else t.tau, "censored": t.censored,
+                           "wall_s": t.wall_s, "cpu_s": t.cpu_s, "sim_time_s": t.sim_time_s,
+                           "sim_to_real": t.sim_time_s / t.wall_s if t.wall_s > 0 else np.nan})
+        points.append({"object": o, "tool": tool, "sim_tau_mean": res.mean,
+                       "sim_tau_std": res.std, "sim_censored": res.n_censored,
+                       "sim_trials": len(res.trials)})
+    pts = pd.DataFrame(points)
+    for c in ("sim_tau_mean", "sim_tau_std"):
+        pts[c] = pd.to_numeric(pts[c], errors="coerce")
+    return pd.DataFrame(trials), pts
+
+
+PAIRS = (
+    ("sfx e/(mg) vs recorded tau", "sfx_mean", "perturbation_level_mean"),
+    ("paper e/(mg) vs recorded tau", "paper_normalized_escape_energy_dm_mean",
+     "perturbation_level_mean"),
+    ("sfx e/(mg) vs simulated tau", "sfx_mean", "sim_tau_mean"),
+    ("simulated tau vs recorded tau", "sim_tau_mean", "perturbation_level_mean"),
+)
+"""The correlations of the study: (name, x column, y column)."""
+
+
+def pair_correlations(merged: pd.DataFrame, n_boot: int = 10_000) -> pd.DataFrame:
+    """Pearson r (Fisher-z 95 % CI), Spearman rho (bootstrap 95 % CI) and the fitted line
+    of every pair of :data:`PAIRS`, for the objects and the tori (``points``: pairs with
+    both values / points)."""
+    rows = []
+    for group, names in (("objects", OBJECTS), ("tori", TORI)):
+        d = merged[merged["object"].isin(names)]
+        for pair, xc, yc in PAIRS:
+            base = {"group": group, "pair": pair}
+            if xc not in d.columns or yc not in d.columns:
+                rows.append({**base, "points": f"0/{len(d)}", "n": 0, "pearson_r": np.nan})
+                continue
+            x, y = pd.to_numeric(d[xc], errors="coerce"), pd.to_numeric(d[yc], errors="coerce")
+            ok = np.isfinite(x) & np.isfinite(y)
+            base["points"] = f"{int(ok.sum())}/{len(d)}"
+            if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
+                rows.append({**base, "n": int(ok.sum()), "pearson_r": np.nan})
+                continue
+            rows.append({**base, **correlation(x[ok].to_numpy(), y[ok].to_numpy(),
                                                n_boot=n_boot)})
     return pd.DataFrame(rows)

@@ -56,3 +56,28 @@ def test_malformed_files_are_refused(tmp_path, edit, message):
 def test_correlation_needs_pairs():
     with pytest.raises(ValueError, match=">= 3 paired values"):
         correlation([1, 2], [1, 2])
+
+
+def test_time_to_within_and_pair_correlations():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from sfx.studies import experiment as ex
+
+    # a run whose bound falls 1.0 -> 0.5 -> 0.505 (final 0.5): within 2 % from t = 2 s
+    run = SimpleNamespace(escape_energy=0.5, wall_time_s=4.0,
+                          trace=[(1.0, 0, 1.0), (2.0, 0, 0.505), (3.0, 0, 0.5)])
+    none = SimpleNamespace(escape_energy=float("inf"), wall_time_s=4.0, trace=[])
+    assert ex.time_to_within([run, none], 0.02) == [2.0, float("inf")]
+    assert ex.time_to_within([run], 0.0) == [3.0]
+    # pairs: y linear in x for the objects (r = 1), a missing column gives no number
+    levels = load_perturbation_levels()
+    d = levels.assign(sfx_mean=np.arange(len(levels), dtype=float))
+    d["sim_tau_mean"] = 2.0 * d["sfx_mean"] + 1.0
+    c = ex.pair_correlations(d, n_boot=200).set_index(["group", "pair"])
+    assert c.loc[("objects", "sfx e/(mg) vs simulated tau"), "pearson_r"] == pytest.approx(1.0)
+    assert c.loc[("objects", "sfx e/(mg) vs simulated tau"), "slope"] == pytest.approx(2.0)
+    assert c.loc[("tori", "paper e/(mg) vs recorded tau"), "pearson_r"] == pytest.approx(
+        0.97, abs=0.01)
+    assert c.loc[("objects", "sfx e/(mg) vs recorded tau"), "points"] == "12/12"
