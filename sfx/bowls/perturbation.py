@@ -573,36 +573,13 @@ def run_stored(obj: str, bowl: str, cfg: PerturbationConfig, store: str | Path =
 def stored_study(cfg: PerturbationConfig, store: str | Path = "results",
                  points: list[tuple[str, str]] | None = None, n_jobs: int = 1,
                  ) -> dict[tuple[str, str], PerturbationResult]:
-    """:func:`run_stored` for every point (default :func:`study_points`): the missing
-    trials of all points run together, spread over ``n_jobs`` processes, each point's
-    record written when its trials are done."""
-    from sfx.store import write_atomic
-
+    """:func:`run_stored` for every point (default :func:`study_points`), one point after
+    the other (its missing trials ``n_jobs`` at a time), each record written as its
+    trials finish: a killed study resumes at the trial where it stopped."""
     points = study_points() if points is None else points
     for o, b in points:
         check_point(o, b)
-    previous: dict[tuple[str, str], PerturbationResult | None] = {}
-    jobs = []
-    for o, b in points:
-        path = stored_path(store, o, b, cfg)
-        prev = PerturbationResult.from_json(path.read_text()) if path.exists() else None
-        previous[(o, b)] = prev
-        have = {t.trial for t in prev.trials} if prev is not None else set()
-        jobs += [(o, b, cfg, k) for k in range(cfg.trials) if k not in have]
-    out = _map(jobs, n_jobs)
-    new: dict[tuple[str, str], list[TrialResult]] = {}
-    for (o, b, _, _), t in zip(jobs, out, strict=True):
-        new.setdefault((o, b), []).append(t)
-    res = {}
-    for o, b in points:
-        prev = previous[(o, b)]
-        trials = sorted(([] if prev is None else list(prev.trials)) + new.get((o, b), []),
-                        key=lambda t: t.trial)
-        full = PerturbationResult(o, b, cfg, trials)
-        if (o, b) in new:
-            write_atomic(stored_path(store, o, b, cfg), full.to_json())
-        res[(o, b)] = PerturbationResult(o, b, cfg, [t for t in trials if t.trial < cfg.trials])
-    return res
+    return {(o, b): run_stored(o, b, cfg, store, n_jobs) for o, b in points}
 
 
 def main(argv: list[str] | None = None) -> int:
