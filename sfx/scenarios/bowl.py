@@ -282,8 +282,8 @@ def build_point(cfg: BowlParams, frame: Frame, obj: str, bowl: str,
             "lift_out_J", math.inf))
     scene = Scene(problem=problem, world=world, frame=frame, energy_scale=mg / 10.0,
                   unit="dm", info=info,
-                  camera=Camera(target=(0.0, 0.0, 0.5 * b.crest[1] + 0.01), distance=0.42,
-                                yaw=35.0, pitch=-35.0))
+                  camera=Camera(target=(0.0, 0.0, 0.09), distance=0.36, yaw=35.0,
+                                pitch=-28.0))  # the bowl and the handle above it
     if obj == "tennis_ball":
         scene.reference = mg * (b.crest[1] + item.dims["radius"] - z0)
         scene.reference_note = ("exact: the ball's centre must pass over the level crest: "
