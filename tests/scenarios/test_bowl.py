@@ -154,3 +154,15 @@ def test_hydra_composes_both():
     cfg = compose(["scenario=tori", "scenario.cuts=[45,90]"])
     assert isinstance(cfg.scenario, ToriScenario)
     assert cfg.scenario.cuts == [45, 90]
+
+
+def test_settled_frame_is_freed_and_near_the_start():
+    cfg = BowlScenario(frame_set="settled")
+    f = freed_frame(cfg, "tennis_ball", "S", 0, "S/tennis_ball")
+    start = bowl_facts.load().poses[("tennis_ball", "S")].pose7()
+    assert f.params["settled"] == 1.0
+    assert 0.0 < f.params["settle_time_s"] <= 10.0
+    # pybullet's rest lies within a few mm of the authors' pose, and is freed exactly
+    assert np.linalg.norm(f.object[:3] - start[:3]) < 5e-3
+    assert f.params["settle_moved"] < 5e-3
+    assert f.params["start_distance"] > -5e-4
