@@ -1,4 +1,10 @@
-# Default of `nox -s reproduce`: every figure on a 2-core machine in <= 30 min wall.
+# Default of `nox -s reproduce`. The studies of gamma, the fixed instance and the hook run
+# on iteration budgets (`<p>iterations`, sfx.studies.budgets): the same commit gives the
+# same tables on any machine of this kind and under any load; `<p>time_s` is then only the
+# safety net (generous: it must never bind). Iteration counts are sized from rates
+# measured on the 2-core machine (idle): BIT* ~30k iterations/s on the ellipses, ~800/s
+# on the hook; RRT* ~2.5k/s (ellipses), ~2.5k/s (hook); the RRT of the conservative and
+# binary searches ~50k/s (ellipses), ~8k/s (hook).
 # Budget plan, from an empty result store: wall = runs x (budget + overhead) / 2 cores.
 # Overhead per run (measured): ~1 s (scene, dense certification); ~3 s more for seeded
 # runs (the certified seed path is computed outside budget.time_s; the fish's certification
@@ -6,31 +12,55 @@
 #   gamma + fixed_instance (existing)                                         ~ 7 min
 #   hook frames: 27 frames x 3 estimators x 1 run x 4 s     = 81 runs x 5 s  ~ 3.4 min
 #   hook frame B: 7 configurations x 3 runs x 15 s          = 21 runs x 16 s ~ 2.8 min
-#   band: 7 n_b x 2 configurations x 1 run x 15 s           = 14 runs x 17 s ~ 2.0 min
-#   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 3 s = 66 x 6.5 s ~ 3.6 min
+#   band: 7 n_b x 2 configurations x 1 run x 200 iterations  = 14 runs x 17 s ~ 2.0 min
+#   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 120 iterations
+#     (mask ~1 s, fish ~5 s; + 3 s overhead each)              = 66 runs       ~ 3.5 min
 #   bowls and tori: 16 x 3 runs x 500 BIT* iterations + 16 x 2 perturbation trials ~ 5 min
+#   radish + starfish + rope: (8 + 9 + 7 frames) x 2 runs, iteration budgets
+#     (sfx.studies.additional_deformable.BUDGETS; 40-140 s of planning, load-dependent) ~ 1.5 min
 #   notebook and worker start-up, references, key-frame pictures              ~ 2 min
-#   total                                                                    ~ 25 min
+#   total                                                                    ~ 27 min
 defaults: [profile_schema, _self_]
 name: quick
-time_s: 5.0
+time_s: 60.0            # safety net; gamma: 9 gammas x 4 instances x 2 seeds BIT* runs
 seeds: 2
 instances: 4
-fixed_time_s: 10.0
+iterations: {bitstar: 60000}          # ~2 s per run
+fixed_time_s: 60.0      # safety net; 5 estimators x 8 seeds
 fixed_seeds: 8
-hook_time_s: 4.0
+fixed_iterations: {bitstar: 60000, rrtstar: 6000, informed_rrtstar: 6000,
+                   conservative: 100000, binary: 100000}    # ~2-3 s per run
+fixed_iterations_per_search: 10000
+hook_time_s: 60.0       # safety net; 27 frames x 3 estimators x 1 run
 hook_seeds: 1
 hook_frame_step: 1
-hook_b_time_s: 15.0
+hook_iterations: {bitstar: 1500, conservative: 8000, binary: 8000}   # ~2 s per run
+hook_iterations_per_search: 2000
+hook_b_time_s: 120.0    # safety net; frame B: 7 configurations x 3 runs
 hook_b_seeds: 3
-band_time_s: 15.0
+hook_b_iterations: {bitstar: 5000, rrtstar: 12000, informed_rrtstar: 12000,
+                    sorrtstar: 12000, conservative: 30000, binary: 30000}  # ~5 s per run
+hook_b_iterations_per_search: 3000
+band_time_s: 60.0       # safety net (s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
-qual_time_s: 3.0
+band_iterations: 200    # planner iterations + refinement proposals per run (~12-20 s)
+qual_time_s: 30.0       # safety net (s); mask + fish: every 4th frame and A-D, 2 runs
 qual_seeds: 2
 qual_frame_step: 4
+qual_iterations: 120    # per run: mask ~1 s (~140 iterations/s), fish ~5 s (~24/s)
 phys_time_s: 60.0       # s, safety net; fig-phys ii: 12 points x 3 seeds
 phys_seeds: 3
 phys_iterations: {bitstar: 500}       # BIT* + seed + refine: ~1-6 s per run
 tori_time_s: 60.0       # s, safety net; fig-phys iii: 4 tori x 3 seeds
 tori_iterations: {bitstar: 500}
 phys_perturbation: quick              # conf/perturbation/quick.yaml: 2 trials per point
+additional_frame_step: 1     # fig-additional-scenarios: every frame, 2 runs each
+hookfish_time_s: 60.0        # safety net (s); the budget is the iteration count
+hookfish_iterations: 600
+hookfish_seeds: 2
+cube_time_s: 60.0
+cube_iterations: 300         # the 12 proved cages spend it all and find nothing
+cube_seeds: 2
+snaplock_time_s: 60.0
+snaplock_iterations: 2000    # 90 % refinement (sfx's default for the snap lock)
+snaplock_seeds: 2

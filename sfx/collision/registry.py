@@ -32,6 +32,8 @@ BACKENDS: dict[str, str | Factory] = {
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
     "sdf": "sfx.collision.sdf:sdf_collision",
+    "planar": "sfx.collision.planar:planar_collision",
+    "polylines": "sfx.collision.polylines:polylines_collision",
 }
 """Backends by config name (``scenario.collision``): an import path or a factory.
 
@@ -45,7 +47,11 @@ BACKENDS: dict[str, str | Factory] = {
 * ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
 * ``sdf``: exact compiled tests of a rigid union of balls, tapered segments, solid
   cylinders and cut tori among solids of revolution and boxes (:mod:`sfx.collision.sdf`;
-  the bowls' default)."""
+  the bowls' default);
+* ``planar``: exact 2D tests of planar models' polygons among prism and box obstacles
+  (:mod:`sfx.collision.planar`);
+* ``polylines``: exact compiled tests of objects made of capsule polylines (a star of
+  arms) among capsules/spheres/boxes (:mod:`sfx.collision.polylines`)."""
 
 AUTO = ("primitives_rigid", "pybullet", "ellipses")
 """What ``auto`` tries, in order: the compiled kernels for rigid capsule objects (4-8x

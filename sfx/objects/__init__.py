@@ -8,7 +8,8 @@
   optional compiled energy (:class:`CompiledEnergy`).
 * ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody` (and
   :class:`ExactBody`: exact pieces and scripted escapes), ``chain.py`` :class:`Chain`
-  (with compiled kinematics), ``band.py`` :class:`Band`.
+  (with compiled kinematics), ``band.py`` :class:`Band`, ``planar.py``
+  :class:`PlanarBody` (a rigid body in the plane with elastic arms, Eq. 1 in 2D).
 * ``quaternion.py``: the one quaternion module (xyzw, Hamilton product).
 
 Conventions, in one place: SI units (m, kg, J, s; N/m for springs, N m/rad for torsion
@@ -29,13 +30,14 @@ from sfx.objects.base import (
     RigidParts,
 )
 from sfx.objects.chain import Chain
+from sfx.objects.planar import PlanarArm, PlanarBody
 from sfx.objects.point import PointMass
 from sfx.objects.rigid import ExactBody, RigidBody
 
 G = 9.81
 """Standard gravity used by the 3D scenarios, m/s^2."""
 
-MODELS: tuple[type, ...] = (PointMass, RigidBody, Chain, Band)
+MODELS: tuple[type, ...] = (PointMass, RigidBody, Chain, Band, PlanarBody)
 """The models sfx ships (each satisfies :class:`ObjectModel`)."""
 
 __all__ = [
@@ -47,6 +49,8 @@ __all__ = [
     "CompiledEnergy",
     "DisplacementMetric",
     "ObjectModel",
+    "PlanarArm",
+    "PlanarBody",
     "PointChain",
     "PointMass",
     "ExactBody",

@@ -22,6 +22,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sfx import progress
 from sfx.errors import InvalidConfig
 from sfx.planning.ompl_setup import OmplSetup, PlanImpl, PlannerOverrun
 from sfx.planning.registry import (
@@ -37,6 +38,12 @@ from sfx.problem import EscapeProblem
 __all__ = ["AnytimeRun", "plan"]
 
 log = logging.getLogger(__name__)
+
+STALL_CALLS = 2_000_000
+"""With an iteration budget: cost combinations between two of the planner's termination
+checks after which it counts as stuck (:class:`~sfx.planning.ompl_setup.PlannerOverrun`;
+BIT*'s rejection sampler with the hybrid cost, ~1-4 s of Python). Normal BIT* iterations
+on the benchmarks stay far below it (measured: see ``tests/planning``)."""
 
 
 class AnytimeRun:
@@ -80,6 +87,7 @@ class AnytimeRun:
             self.best = c
             self.trace.append((0.0, 0, c))
             self.bound_trace.append((0.0, c))
+            progress.report(c, 0)
             if self.prune:
                 self.setup.set_energy_limit(min(self.energy_limit, c))
 
@@ -94,6 +102,7 @@ class AnytimeRun:
             if cost < self.kept_cost:
                 self.kept_path, self.kept_cost = path, cost
                 self.bound_trace.append((time.perf_counter() - self.t0, cost))
+                progress.report(cost, self.n)
 
     def record(self, now: float) -> bool:
         """Trace the planner's best cost; True when it improved (then, with pruning, the
@@ -112,6 +121,8 @@ class AnytimeRun:
         """OMPL's termination condition, once per iteration: True stops the planner (the
         budget is spent, or a better path waits to be certified)."""
         self.n += 1
+        if self.setup.objective is not None:
+            self.setup.objective.calls_at_tick = self.setup.objective._calls
         now = time.perf_counter()
         if (self.iterations is not None and self.n >= self.iterations) or now >= self.deadline:
             self.done = True
@@ -136,6 +147,8 @@ class AnytimeRun:
         self.deadline = self.t0 + self.time_s
         if setup.objective is not None:
             setup.objective.hard_deadline = self.deadline + max(1.0, 0.2 * self.time_s)
+            if self.iterations is not None:  # stuck is a count then: deterministic
+                setup.objective.stall_calls = STALL_CALLS
         overrun = False
         while not self.done:
             n_before = self.n
