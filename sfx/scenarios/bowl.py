@@ -28,7 +28,7 @@ Frames (labels ``S/tennis_ball`` ... ``L/banana``), set by ``frame_set``:
 
 Every frame also carries its scripted escape (:mod:`sfx.bowls.escapes`, designed when
 the frames are made: ``escape_*`` params, its certified cost ``escape_J``), which the
-model offers as a seed path (``estimator.seed_path=true``), so that no point is ever
+problem offers as its first seed path (``estimator.seed_path=true``), so that no point is ever
 without a certified bound.
 
 Problem (:func:`sfx.bowls.geometry.problem_bounds`): the goal lies below the bowl, any
@@ -229,7 +229,8 @@ def frame_meta(cfg: BowlParams, name: str) -> dict[str, Any]:
 def build_point(cfg: BowlParams, frame: Frame, obj: str, bowl: str,
                 design: bool = False) -> Scene:
     """The scene of ``obj`` at the frame's pose in ``bowl`` (see the module docstring);
-    the model offers the frame's scripted escape (path ``escape``) as a seed path.
+    the problem offers the frame's scripted escape (path ``escape``) as its first seed
+    path (``EscapeProblem.seed_paths``, :mod:`sfx.seeds`).
 
     ``design``: design the scripted escape (:func:`sfx.bowls.escapes.design`; its params
     and path go to ``info["escape_params"]``, ``info["escape_path"]``) instead."""
@@ -250,12 +251,12 @@ def build_point(cfg: BowlParams, frame: Frame, obj: str, bowl: str,
     low, high, goal = problem_bounds(b, model.reach, cfg.bounds_margin)
     res = cfg.resolution or default_resolution(collision.min_feature)
 
-    def problem_of(m: Any) -> EscapeProblem:
-        return EscapeProblem(model=m, collision=collision, low=low, high=high,
+    def problem_of(seeds: tuple[np.ndarray, ...]) -> EscapeProblem:
+        return EscapeProblem(model=model, collision=collision, low=low, high=high,
                              start=np.asarray(frame.object, float), goal=goal, resolution=res,
-                             name=f"{bowl}/{obj}", require_goal_below=0.0)
+                             name=f"{bowl}/{obj}", require_goal_below=0.0, seed_paths=seeds)
 
-    problem = problem_of(model)
+    problem = problem_of(())
     mg = item.mass * cfg.g
     z0 = float(frame.object[2])
     info: dict[str, Any] = {"bowl": bowl, "object": obj, "mass": item.mass,
@@ -274,7 +275,7 @@ def build_point(cfg: BowlParams, frame: Frame, obj: str, bowl: str,
         path = frame.paths.get("escape")
     info["scripted"] = float(frame.params.get("escape_J", math.inf)) if not design else d.cost
     if path is not None:
-        problem = problem_of(item.model(cfg.g, escapes=(path,)))
+        problem = problem_of((np.asarray(path, float),))
     if contains_points(np.zeros((1, 3)), piece_rows(item.pieces))[0]:
         info["lower_bound"] = mg * max(b.crest[1] - z0, 0.0)
     if gap is None:

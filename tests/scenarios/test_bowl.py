@@ -71,8 +71,7 @@ def test_start_is_free_and_scripted_escape_is_certified(bowl_frames):
             assert scene.energy_scale == pytest.approx(p.model.mass * G / 10)
             path = f.paths["escape"]
             # the stored path is offered as the first seed and certifies its stored cost
-            seed = next(iter(p.model.seed_paths(p.start, p.goal.low, p.low, p.high)))
-            np.testing.assert_array_equal(seed, path)
+            np.testing.assert_array_equal(p.seed_paths[0], path)
             cert = p.certify(path)
             assert cert.valid
             assert cert.cost == pytest.approx(f.params["escape_J"], rel=1e-9)
