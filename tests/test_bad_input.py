@@ -95,6 +95,22 @@ def _load_levels(d: Path) -> object:
     return load_perturbation_levels(d / "levels.csv")
 
 
+def _perturbation_config(override: str) -> Callable[[Path], object]:
+    def load(_: Path) -> object:
+        from sfx.bowls.perturbation import load_config
+
+        return load_config("quick", [override])
+    return load
+
+
+def _perturbation_point(obj: str, bowl: str) -> Callable[[Path], object]:
+    def load(d: Path) -> object:
+        from sfx.bowls.perturbation import load_config, run_stored
+
+        return run_stored(obj, bowl, load_config("smoke"), d / "store")
+    return load
+
+
 def _rename_first(column: str, name: str) -> Callable[[pd.DataFrame], pd.DataFrame]:
     return lambda df: df.assign(**{column: [name] + list(df[column][1:])})
 
@@ -280,6 +296,16 @@ CASES: tuple[Case, ...] = (
          InvalidConfig, ("scenario.bag_points", "[2, 9]", "distinct point indices in 0..5")),
     Case("negative bag mass (rope)", (S + "rope", "scenario.bag_mass=-0.45"), InvalidConfig,
          ("scenario.bag_mass", "-0.45", "a mass >= 0 in kg")),
+    # ------------------------------------------------------------ perturbation trials
+    Case("negative speed limit (perturbation)", (), InvalidConfig,
+         ("joint_speed_limit[0]", "-0.5", "a speed in (0, 2.175] rad/s"),
+         load=_perturbation_config("joint_speed_limit=[-0.5,0.65,0.65,0.65,0.78,0.78,0.78]")),
+    Case("tau step 0 (perturbation)", (), InvalidConfig,
+         ("tau_step", "0", "a finite number > 0"), load=_perturbation_config("tau_step=0")),
+    Case("unknown bowl (perturbation)", (), UnknownName,
+         ("bowl", "XL", "L, M, S"), load=_perturbation_point("tennis_ball", "XL")),
+    Case("unknown object (perturbation)", (), UnknownName,
+         ("object", "teapot", "tennis_ball"), load=_perturbation_point("teapot", "S")),
     # ------------------------------------------------------------ recorded data files
     Case("perturbation file without its tool column", (), InvalidData,
          ("levels.csv", "column 'tool'", "'missing'", "columns object, tool"),
