@@ -189,15 +189,32 @@ def _qual_section(reports: Path, wall: float) -> str:
 def _phys_section(reports: Path, wall: float) -> str:
     d = reports / "physical"
     s = json.loads((d / "summary.json").read_text())
+    pert = s.get("perturbation", {})
+    lo, hi = s.get("trial_wall_s_range", [math.nan, math.nan])
+    rlo, rhi = s.get("trial_sim_to_real_range", [math.nan, math.nan])
     return "\n".join([
-        f"Profile `{s['profile']}`: bowls {s['time_s']} s per run, tori {s['tori_time_s']} s"
-        f" per run, seeds {s['seeds']}; bowls: {_compute(d / 'bowl_runs.csv')}; tori: "
-        f"{_compute(d / 'tori_runs.csv')}; notebook wall time this time {wall:.0f} s. The "
-        "perturbation levels are the recorded means of 8 trials (data/README.md); the "
-        "paper: 8 simulation runs per point. The paper's own values give Pearson r = "
-        f"{_num(s['paper_r_objects'])} (objects) and {_num(s['paper_r_tori'])} (tori).", "",
-        "### Correlation (sfx's values beside the paper's)", "", _md(d / "correlation.md"),
-        "### Points", "", _md(d / "fig-phys-points.md"), *_figure("physical", "fig-phys"),
+        f"Profile `{s['profile']}`: bowls {s.get('budget_bowls', s['time_s'])}, tori "
+        f"{s.get('budget_tori', s['tori_time_s'])}, seeds {s['seeds']}; bowls: "
+        f"{_compute(d / 'bowl_runs.csv')}; tori: {_compute(d / 'tori_runs.csv')}; "
+        f"notebook wall time this time {wall:.0f} s. Every point certified: "
+        f"{s.get('all_certified')}; largest seed std {_num(s.get('max_rel_std_pct'))} % of "
+        f"the mean; the ball {_num(s.get('ball_max_error_pct'))} % above its exact value at "
+        "most. Simulated perturbation trials: profile "
+        f"`{pert.get('name')}` ({pert.get('trials')} trials per point, levels every "
+        f"{pert.get('tau_step')} with {pert.get('configs_per_level')} configurations), "
+        f"{_num(s.get('trials_wall_s'))} s wall this time (0 when stored); per trial "
+        f"{_num(lo)}-{_num(hi)} s wall, simulated-to-real {_num(rlo)}-{_num(rhi)}. The "
+        "recorded levels are the means of 8 trials (data/README.md); the paper: 8 "
+        "simulation runs per point. The paper's own values give Pearson r = "
+        f"{_num(s['paper_r_objects'])} (objects) and {_num(s['paper_r_tori'])} (tori); its "
+        "values sit below the exact ones because its collision test accepted up to 2.5 mm "
+        "of penetration.", "",
+        "### Correlations", "", _md(d / "correlation.md"),
+        "### Points", "", _md(d / "fig-phys-points.md"),
+        "### References and bounds", "", _md(d / "bounds.md"),
+        "### Tori: time to within 2 % of the final value", "", _md(d / "tori-convergence.md"),
+        *_figure("physical", "fig-phys"),
+        "Per-trial table: [trials](physical/trials.md). "
         "Executed notebook: [physical.ipynb](physical.ipynb)",
     ])
 

@@ -126,7 +126,15 @@ def test_physical_notebook(tmp_path):
     ball = [p for p in s["points"] if p["object"] == "ball"]
     # certified upper bounds of the ball's exact reference, within the lift seed's factor
     assert all(p["reference_dm"] - 1e-6 <= p["sfx_mean"] <= 1.5 * p["reference_dm"] for p in ball)
-    assert (d / "fig-phys.png").stat().st_size > 0
+    # every point certified from its scripted escape, never above it
+    assert s["all_certified"]
+    assert all(p["sfx_mean"] <= p["scripted_dm"] + 1e-9 for p in s["points"])
+    # the trials ran through the store, one record per point, and the four pairs exist
+    assert len(list((tmp_path / "store" / "perturbation").glob("*.json"))) == 16
+    assert {r["pair"] for r in s["pairs"]} >= {"sfx e/(mg) vs simulated tau",
+                                               "simulated tau vs recorded tau"}
+    for name in ("fig-phys.png", "bounds.md", "trials.md", "tori-convergence.md"):
+        assert (d / name).stat().st_size > 0
 
 
 def test_scenarios_table_notebook(tmp_path):

@@ -15,7 +15,7 @@
 #   band: 7 n_b x 2 configurations x 1 run x 200 iterations  = 14 runs x 17 s ~ 2.0 min
 #   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 120 iterations
 #     (mask ~1 s, fish ~5 s; + 3 s overhead each)              = 66 runs       ~ 3.5 min
-#   bowls and tori: 16 x 3 runs x 500 BIT* iterations + 16 x 2 perturbation trials ~ 5 min
+#   bowls and tori: 16 x 3 runs x 200 iterations + 16 x 2 perturbation trials ~ 5 min
 #   radish + starfish + rope: (8 + 9 + 7 frames) x 2 runs, iteration budgets
 #     (sfx.studies.additional_deformable.BUDGETS; 40-140 s of planning, load-dependent) ~ 1.5 min
 #   notebook and worker start-up, references, key-frame pictures              ~ 2 min
@@ -48,11 +48,11 @@ qual_time_s: 30.0       # safety net (s); mask + fish: every 4th frame and A-D, 
 qual_seeds: 2
 qual_frame_step: 4
 qual_iterations: 120    # per run: mask ~1 s (~140 iterations/s), fish ~5 s (~24/s)
-phys_time_s: 60.0       # s, safety net; fig-phys ii: 12 points x 3 seeds
+phys_time_s: 120.0      # s, safety net (must not bind, also on a loaded machine); 12 points x 3 seeds
 phys_seeds: 3
-phys_iterations: {bitstar: 500}       # BIT* + seed + refine: ~1-6 s per run
-tori_time_s: 60.0       # s, safety net; fig-phys iii: 4 tori x 3 seeds
-tori_iterations: {bitstar: 500}
+phys_iterations: {bitstar: 200}       # BIT* + refinement proposals (half each), after the seed
+tori_time_s: 120.0      # s, safety net; fig-phys iii: 4 tori x 3 seeds
+tori_iterations: {bitstar: 200}
 phys_perturbation: quick              # conf/perturbation/quick.yaml: 2 trials per point
 additional_frame_step: 1     # fig-additional-scenarios: every frame, 2 runs each
 hookfish_time_s: 60.0        # safety net (s); the budget is the iteration count
