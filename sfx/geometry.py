@@ -36,6 +36,8 @@ __all__ = [
     "aabb",
     "bounding_radius",
     "capsule_chain",
+    "inside_any",
+    "mass_properties",
     "min_feature_size",
     "quat_from_z_to",
     "quat_multiply",
@@ -463,3 +465,43 @@ def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndar
     diff = (p1 + s[..., None] * d1) - (p2 + t[..., None] * d2)
     out: np.ndarray = np.sqrt(np.einsum("...i,...i->...", diff, diff))
     return out
+
+
+def inside_any(shapes: Sequence[Shape], pts: np.ndarray) -> np.ndarray:
+    """Whether points (N, 3) (m) lie in the union of primitive shapes (spheres, capsules,
+    cylinders, boxes; exact, numpy)."""
+    hit = np.zeros(len(pts), bool)
+    for s in shapes:
+        q = s.pose.quat
+        p = quat_rotate((-q[0], -q[1], -q[2], q[3]), pts - np.asarray(s.pose.pos))  # local
+        if isinstance(s, Sphere):
+            hit |= np.einsum("ij,ij->i", p, p) <= s.radius ** 2
+        elif isinstance(s, Capsule):
+            c = p.copy()
+            c[:, 2] -= np.clip(p[:, 2], -0.5 * s.length, 0.5 * s.length)
+            hit |= np.einsum("ij,ij->i", c, c) <= s.radius ** 2
+        elif isinstance(s, Cylinder):
+            hit |= ((np.abs(p[:, 2]) <= 0.5 * s.length)
+                    & (p[:, 0] ** 2 + p[:, 1] ** 2 <= s.radius ** 2))
+        elif isinstance(s, Box):
+            hit |= np.all(np.abs(p) <= np.asarray(s.half_extents), axis=1)
+        else:
+            raise TypeError(f"inside_any: {type(s).__name__} is not a primitive")
+    return hit
+
+
+def mass_properties(shapes: Sequence[Shape], mass: float, step: float = 1e-3
+                    ) -> tuple[np.ndarray, tuple[float, ...]]:
+    """Centre of mass (3,) (m) and inertia diagonal about it (kg m^2) of ``mass`` (kg)
+    spread uniformly over the union of the shapes, sampled at the cell centres of a
+    ``step`` (m) grid (principal axes where the shapes are symmetric about their model
+    axes). Moved here from the old bowl scenario, which no longer uses primitives."""
+    lo, hi = aabb(shapes)
+    axes = [np.arange(a + 0.5 * step, b, step) for a, b in zip(lo, hi, strict=True)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    pts = grid[inside_any(shapes, grid)]
+    com = pts.mean(0)
+    sq = (pts - com) ** 2
+    inertia = mass * np.array([sq[:, 1] + sq[:, 2], sq[:, 0] + sq[:, 2],
+                               sq[:, 0] + sq[:, 1]]).mean(1)
+    return com, tuple(float(v) for v in inertia)

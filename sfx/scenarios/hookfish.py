@@ -232,7 +232,7 @@ def loop_design_centre(cfg: HookfishScenario) -> np.ndarray:
 
 @functools.lru_cache(maxsize=8)
 def _fish(key: tuple) -> tuple[tuple[Shape, ...], np.ndarray, tuple[float, float, float]]:
-    from sfx.scenarios.bowl import mass_properties
+    from sfx.geometry import mass_properties
 
     cfg = HookfishScenario(**dict(key))
     shapes = _design_shapes(cfg)

@@ -10,10 +10,10 @@ from sfx.collision import make_collision
 from sfx.config import compose
 from sfx.errors import InvalidConfig
 from sfx.estimators import Budget, estimate
+from sfx.geometry import inside_any, mass_properties
 from sfx.planning import PlannerSettings
 from sfx.scenarios import frames_of, load_scene
 from sfx.scenarios import hookfish as H
-from sfx.scenarios.bowl import inside_any, mass_properties
 
 
 @pytest.fixture(scope="module")
