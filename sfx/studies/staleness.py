@@ -212,8 +212,20 @@ def _scenarios_table(profile: str) -> Check:
                  fresh, None, slow=False)
 
 
+def _physical(profile: str) -> Check:
+    from sfx.config import compose
+    from sfx.studies import experiment as ex
+    from sfx.studies.scenarios import overrides
+
+    method, time_s, _ = ex.method(compose([f"profile={profile}"]).profile, "phys")
+    o = overrides("bowl", 0, method[1], method[2], time_s, 0, "", method[3])
+    return run_check("physical", "physical/bowl_runs.csv",
+                     {"method": method[0], "frame": 0, "seed": 0}, o, RUN_COLUMNS,
+                     note="the tennis ball in bowl S, from its scripted escape")
+
+
 CHECKS: dict[str, Callable[[str], Check]] = {
     "gamma": _gamma, "fixed_instance": _fixed, "hook": _hook,
-    "scenarios_table": _scenarios_table,
+    "scenarios_table": _scenarios_table, "physical": _physical,
 }
 """Notebook name -> factory of its check at a profile (see the module docstring)."""
