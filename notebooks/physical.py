@@ -114,21 +114,34 @@ points["ball_error_pct"] = 100 * (points["sfx_mean"] / points["reference_dm"] - 
 # ## Convergence of the tori (fig-phys iii)
 #
 # For each run, the time (the run's own clock, the seed search included) at which its best
-# certified value first came within 2 % of its final value; mean over seeds.
+# certified value first came within 2 % of its final value; mean over seeds. sfx's method
+# starts from the scripted escape, already within a fraction of a percent of its final
+# value, so its time is the seed's certification; plain BIT* (the paper's method, no seed)
+# shows how the planner itself converges through the narrow passage of each cut.
 
 # %%
+plain_method, plain_time, plain_budget = ex.plain_method(prof)
+_, plain_groups = q.run_grid("tori", range(4), [plain_method], plain_time, seeds,
+                             store=store, n_jobs=n_jobs, progress=progress)
 conv_rows = []
-for results in tori_groups.values():
-    t2 = ex.time_to_within(results, 0.02)
-    obj, tool = ex.recorded_names(results[0].frame_label)
-    conv_rows.append({"object": obj, "tool": tool, "label": results[0].frame_label,
-                      "time_to_2pct_s_mean": float(np.mean(t2)),
-                      "time_to_2pct_s_max": float(np.max(t2)),
-                      "final_dm_mean": float(np.mean([r.escape_energy / r.energy_scale
-                                                      for r in results]))})
+for method_name, groups in ((tori_method[0], tori_groups), (plain_method[0], plain_groups)):
+    for results in groups.values():
+        t2 = ex.time_to_within(results, 0.02)
+        obj, tool = ex.recorded_names(results[0].frame_label)
+        finals = [r.escape_energy / r.energy_scale for r in results]
+        found = [f for f in finals if np.isfinite(f)]
+        conv_rows.append({"method": method_name, "object": obj, "tool": tool,
+                          "label": results[0].frame_label, "found": len(found),
+                          "runs": len(results),
+                          "time_to_2pct_s_mean": float(np.mean([t for t in t2
+                                                                if np.isfinite(t)] or [np.nan])),
+                          "time_to_2pct_s_max": float(np.max([t for t in t2
+                                                              if np.isfinite(t)] or [np.nan])),
+                          "final_dm_mean": float(np.mean(found)) if found else np.nan})
 conv = pd.DataFrame(conv_rows)
-write_table(conv, out / "tori-convergence", caption=f"{cap_iii}. Time (s) until a run's best "
-            "certified value is within 2 % of its final value.")
+write_table(conv, out / "tori-convergence", caption=f"{cap_iii}; plain BIT*: {plain_budget}. "
+            "Time (s) until a run's best certified value is within 2 % of its final value, "
+            "mean and max over the runs with a path (found of runs); final_dm_mean over them.")
 conv
 
 # %% [markdown]
@@ -179,6 +192,8 @@ pairs[["group", "pair", "points", "pearson_r", "pearson_lo", "pearson_hi", "spea
 # energy on the measured geometry.
 
 # %%
+import warnings
+
 import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 
@@ -256,21 +271,30 @@ for ax, d, tag in ((axes[0, 0], objects, "(ii) objects"), (axes[0, 1], tori_pts,
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=6, loc="lower right")
 ax = axes[0, 2]
-for results in tori_groups.values():
-    lbl = results[0].frame_label
-    t_end = max(r.wall_time_s for r in results)
-    grid = np.linspace(0, t_end, 200)
-    m = q.trace_matrix(results, grid, results[0].energy_scale)
-    with np.errstate(invalid="ignore"):
-        mean = np.where(np.isfinite(m).all(0), m.mean(0), np.nan)
-    line, = ax.plot(grid, mean, label=lbl)
-    t2 = conv.set_index("label").loc[lbl, "time_to_2pct_s_mean"]
-    ax.axvline(t2, color=line.get_color(), lw=0.6, ls=":")
+colours = dict(zip([f"cut{c}" for c in (45, 60, 90, 120)],
+                   ["tab:blue", "tab:orange", "tab:green", "tab:red"], strict=True))
+for method_name, groups, style in ((tori_method[0], tori_groups, "-"),
+                                   (plain_method[0], plain_groups, "--")):
+    ct = conv[conv["method"] == method_name].set_index("label")
+    for results in groups.values():
+        lbl = results[0].frame_label
+        t_end = max(r.wall_time_s for r in results)
+        grid = np.linspace(0, t_end, 200)
+        m = q.trace_matrix(results, grid, results[0].energy_scale)
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns: no path yet
+            mean = np.nanmean(np.where(np.isfinite(m), m, np.nan), axis=0)
+        ax.plot(grid, mean, style, color=colours[lbl],
+                label=f"{lbl}, {'sfx' if style == '-' else 'plain BIT*'}")
+        t2 = ct.loc[lbl, "time_to_2pct_s_mean"]
+        if np.isfinite(t2):
+            ax.axvline(t2, color=colours[lbl], lw=0.6, ls=":")
 ax.set_xlabel("time (s, the run's clock; the seed search included)")
-ax.set_ylabel(r"best certified $e/(mg)$ (dm), mean over seeds")
-ax.set_title("(iii) tori: convergence\ndotted: mean time to within 2 % of the final value",
+ax.set_ylabel(r"best certified $e/(mg)$ (dm), mean over runs with a path")
+ax.set_title("(iii) tori: convergence, sfx (solid) and plain BIT* (dashed, the paper's "
+             "method)\ndotted: mean time to within 2 % of each method's final value",
              fontsize=8)
-ax.legend(fontsize=7)
+ax.legend(fontsize=6, ncol=2)
 ax.grid(alpha=0.3)
 for ax, d, tag, group in ((axes[1, 0], objects, "objects", "objects"),
                           (axes[1, 1], tori_pts, "tori", "tori")):

@@ -129,6 +129,9 @@ class ProfileConfig:
     """Tori (fig-phys iii): s per run (``phys_seeds`` runs per torus)."""
     tori_iterations: dict[str, int] = field(default_factory=dict)
     """Tori: planner iterations per run by planner name; empty: ``tori_time_s``."""
+    tori_plain_iterations: int | None = None
+    """Tori, fig-phys iii's convergence panel: plain BIT* (the paper's method, no seed
+    path) iterations per run (null: ``tori_time_s`` of wall clock)."""
     phys_perturbation: str = "quick"
     """The perturbation trials' profile (``conf/perturbation/<name>.yaml``)."""
     additional_frame_step: int = 1

@@ -86,6 +86,21 @@ def method(prof: Any, study: str) -> tuple[tuple[str, str, str, tuple[str, ...]]
     return (label, est, planner, extra), time_s, f"{time_s:g} s per run"
 
 
+def plain_method(prof: Any) -> tuple[tuple[str, str, str, tuple[str, ...]], float, str]:
+    """Plain BIT* (the paper's method, :data:`sfx.studies.quantitative.BITSTAR`) for the
+    tori's convergence panel: ``prof.tori_plain_iterations`` iterations per run (or
+    ``tori_time_s`` of wall clock), the time budget (s) and the budget in words."""
+    from sfx.studies.quantitative import BITSTAR
+
+    label, est, planner, extra = BITSTAR
+    time_s = float(prof.tori_time_s)
+    n = getattr(prof, "tori_plain_iterations", None)
+    if n:
+        return ((label, est, planner, (*extra, f"budget.iterations={int(n)}")), time_s,
+                f"{int(n)} BIT* iterations per run (time limit {time_s:g} s as a safety net)")
+    return (label, est, planner, extra), time_s, f"{time_s:g} s per run"
+
+
 def bounds(scenario: str) -> pd.DataFrame:
     """Per frame of ``bowl`` or ``tori``: the references and bounds of its scene in dm
     (e / (m g)): ``reference_dm`` (the ball's exact value), ``lower_bound_dm`` (the
