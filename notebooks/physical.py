@@ -69,7 +69,7 @@ n_boot = n_boot or (2000 if profile == "smoke" else 10_000)
 bowl_method, bowl_time, bowl_budget = ex.method(prof, "phys")
 tori_method, tori_time, tori_budget = ex.method(prof, "tori")
 levels = ph.load_perturbation_levels(levels_file or ph.DEFAULT_FILE)
-pcfg = pt.load_config(prof.phys_perturbation)
+pcfg = pt.load_config(prof.phys_trials)
 cap_ii = (f"bowls S/M/L x 4 objects, {bowl_method[0]}, {bowl_budget}, seeds {seeds}; "
           "paper: 8 runs per point; tau: 8 recorded trials each")
 cap_iii = f"tori in bowl S, {tori_method[0]}, {tori_budget}, seeds {seeds}"

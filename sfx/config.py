@@ -132,8 +132,8 @@ class ProfileConfig:
     tori_plain_iterations: int | None = None
     """Tori, fig-phys iii's convergence panel: plain BIT* (the paper's method, no seed
     path) iterations per run (null: ``tori_time_s`` of wall clock)."""
-    phys_perturbation: str = "quick"
-    """The perturbation trials' profile (``conf/perturbation/<name>.yaml``)."""
+    phys_trials: str = "quick"
+    """The simulated trials' profile (``conf/perturbation/<name>.yaml``)."""
     additional_frame_step: int = 1
     """fig-additional-scenarios: every n-th frame (and the key frames A-D)."""
     hookfish_time_s: float = 60.0

@@ -21,7 +21,7 @@ qual_frame_step: 1
 phys_time_s: 200.0      # fig-phys: 8 runs per point
 phys_seeds: 8
 tori_time_s: 200.0
-phys_perturbation: paper   # the protocol: 8 trials, levels every 0.03, 10 configurations
+phys_trials: paper   # the protocol: 8 trials, levels every 0.03, 10 configurations
 additional_frame_step: 1
 hookfish_time_s: 300.0       # tab-scenarios "hook" (the fish hook of its first figure): 300 s, 5 runs
 hookfish_iterations: null

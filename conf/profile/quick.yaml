@@ -54,7 +54,7 @@ phys_iterations: {bitstar: 200}       # BIT* + refinement proposals (half each),
 tori_time_s: 120.0      # s, safety net; fig-phys iii: 4 tori x 3 seeds
 tori_iterations: {bitstar: 200}
 tori_plain_iterations: 600    # plain BIT* (the paper's method) on the tori, fig-phys iii
-phys_perturbation: quick              # conf/perturbation/quick.yaml: 2 trials per point
+phys_trials: quick              # conf/perturbation/quick.yaml: 2 trials per point
 additional_frame_step: 1     # fig-additional-scenarios: every frame, 2 runs each
 hookfish_time_s: 60.0        # safety net (s); the budget is the iteration count
 hookfish_iterations: 600

@@ -33,7 +33,7 @@ tori_time_s: 30.0       # s, safety net; 4 tori
 phys_iterations: {bitstar: 50}   # the seed's certificate and a few refinement steps
 tori_iterations: {bitstar: 50}
 tori_plain_iterations: 100
-phys_perturbation: smoke
+phys_trials: smoke
 additional_frame_step: 6     # fig-additional-scenarios: every 6th frame and A-D
 hookfish_time_s: 20.0
 hookfish_iterations: 40
