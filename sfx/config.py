@@ -119,10 +119,21 @@ class ProfileConfig:
     """Mask and fish: iteration budget per run (as ``band_iterations``); null:
     ``qual_time_s`` alone, else ``qual_time_s`` (s) is the safety net."""
     phys_time_s: float = 5.0
-    """Bowls (fig-phys ii): s per run and runs per object and bowl."""
+    """Bowls (fig-phys ii): s per run (the safety net with ``phys_iterations``) and runs
+    per object and bowl."""
     phys_seeds: int = 3
+    phys_iterations: dict[str, int] = field(default_factory=dict)
+    """Bowls: planner iterations per run by planner name (``bitstar``); empty: wall-clock
+    budgets of ``phys_time_s``."""
     tori_time_s: float = 15.0
     """Tori (fig-phys iii): s per run (``phys_seeds`` runs per torus)."""
+    tori_iterations: dict[str, int] = field(default_factory=dict)
+    """Tori: planner iterations per run by planner name; empty: ``tori_time_s``."""
+    tori_plain_iterations: int | None = None
+    """Tori, fig-phys iii's convergence panel: plain BIT* (the paper's method, no seed
+    path) iterations per run (null: ``tori_time_s`` of wall clock)."""
+    phys_trials: str = "quick"
+    """The simulated trials' profile (``conf/perturbation/<name>.yaml``)."""
     additional_frame_step: int = 1
     """fig-additional-scenarios: every n-th frame (and the key frames A-D)."""
     hookfish_time_s: float = 60.0

@@ -95,6 +95,22 @@ def _load_levels(d: Path) -> object:
     return load_perturbation_levels(d / "levels.csv")
 
 
+def _perturbation_config(override: str) -> Callable[[Path], object]:
+    def load(_: Path) -> object:
+        from sfx.bowls.perturbation import load_config
+
+        return load_config("quick", [override])
+    return load
+
+
+def _perturbation_point(obj: str, bowl: str) -> Callable[[Path], object]:
+    def load(d: Path) -> object:
+        from sfx.bowls.perturbation import load_config, run_stored
+
+        return run_stored(obj, bowl, load_config("smoke"), d / "store")
+    return load
+
+
 def _rename_first(column: str, name: str) -> Callable[[pd.DataFrame], pd.DataFrame]:
     return lambda df: df.assign(**{column: [name] + list(df[column][1:])})
 
@@ -232,18 +248,22 @@ CASES: tuple[Case, ...] = (
     # ------------------------------------------------------------ geometry: bowl and tori
     Case("no bowls", (S + "bowl", "scenario.bowls=[]"), InvalidConfig,
          ("scenario.bowls", "[]", "a non-empty list of distinct names")),
-    Case("negative ball radius", (S + "bowl", "scenario.ball_radius=-0.03"), InvalidConfig,
-         ("scenario.ball_radius", "-0.03", "a positive number")),
-    Case("2 rim radii for 3 bowls", (S + "bowl", "scenario.rim_radii=[0.076,0.082]"),
-         InvalidConfig, ("scenario.rim_radii", "[0.076, 0.082]", "3 values (one per bowl)")),
+    Case("unknown bowl", (S + "bowl", "scenario.bowls=[S,XL]"), InvalidConfig,
+         ("scenario.bowls", "['S', 'XL']", "['S', 'M', 'L']")),
     Case("unknown object", (S + "bowl", "scenario.objects=[spoon]"), InvalidConfig,
-         ("scenario.objects", "['spoon']", "tennis_ball, tape_roll, glue_stick, banana")),
-    Case("no cuts (tori)", (S + "tori", "scenario.cuts_deg=[]"), InvalidConfig,
-         ("scenario.cuts_deg", "[]", "a non-empty list of distinct angles")),
-    Case("cut of 400 degrees (tori)", (S + "tori", "scenario.cuts_deg=[45,400]"),
-         InvalidConfig, ("scenario.cuts_deg[1]", "400.0", "an angle in (0, 300) degrees")),
-    Case("unknown bowl (tori)", (S + "tori", "scenario.bowl=X"), InvalidConfig,
-         ("scenario.bowl", "'X'", "one of ['S', 'M', 'L']")),
+         ("scenario.objects", "['spoon']", "'tennis_ball', 'tape_roll', 'glue_stick', 'banana'")),
+    Case("unknown frame set", (S + "bowl", "scenario.frame_set=resting"), InvalidConfig,
+         ("scenario.frame_set", "'resting'", "one of ['start', 'settled']")),
+    Case("negative clearance", (S + "bowl", "scenario.clearance=-1e-05"), InvalidConfig,
+         ("scenario.clearance", "-1e-05", "a positive number")),
+    Case("start pose in collision after the lift (max_lift 0.1 mm)",
+         (S + "bowl", "scenario.max_lift=0.0001", "scenario.bowls=[S]",
+          "scenario.objects=[banana]"), InvalidConfig,
+         ("scenario.max_lift", "0.0001", "frees the start pose of banana in bowl S")),
+    Case("no cuts (tori)", (S + "tori", "scenario.cuts=[]"), InvalidConfig,
+         ("scenario.cuts", "[]", "a non-empty list of distinct cuts")),
+    Case("cut of 50 degrees (tori)", (S + "tori", "scenario.cuts=[45,50]"),
+         InvalidConfig, ("scenario.cuts", "[45, 50]", "[45, 60, 90, 120]")),
     Case("point too long for the gill loop (hookfish)", (S + "hookfish",
          "scenario.tip_height=0.03"), InvalidConfig,
          ("scenario.tip_height", "0.03", "a point short enough to pass through the loop")),
@@ -276,6 +296,16 @@ CASES: tuple[Case, ...] = (
          InvalidConfig, ("scenario.bag_points", "[2, 9]", "distinct point indices in 0..5")),
     Case("negative bag mass (rope)", (S + "rope", "scenario.bag_mass=-0.45"), InvalidConfig,
          ("scenario.bag_mass", "-0.45", "a mass >= 0 in kg")),
+    # ------------------------------------------------------------ perturbation trials
+    Case("negative speed limit (perturbation)", (), InvalidConfig,
+         ("joint_speed_limit[0]", "-0.5", "a speed in (0, 2.175] rad/s"),
+         load=_perturbation_config("joint_speed_limit=[-0.5,0.65,0.65,0.65,0.78,0.78,0.78]")),
+    Case("tau step 0 (perturbation)", (), InvalidConfig,
+         ("tau_step", "0", "a finite number > 0"), load=_perturbation_config("tau_step=0")),
+    Case("unknown bowl (perturbation)", (), UnknownName,
+         ("bowl", "XL", "L, M, S"), load=_perturbation_point("tennis_ball", "XL")),
+    Case("unknown object (perturbation)", (), UnknownName,
+         ("object", "teapot", "tennis_ball"), load=_perturbation_point("teapot", "S")),
     # ------------------------------------------------------------ recorded data files
     Case("perturbation file without its tool column", (), InvalidData,
          ("levels.csv", "column 'tool'", "'missing'", "columns object, tool"),

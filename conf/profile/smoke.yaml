@@ -27,9 +27,13 @@ qual_time_s: 20.0       # safety net (s); every 22nd frame and A-D (mask 5, fish
 qual_iterations: 10     # per run (~0.1-0.5 s)
 qual_seeds: 1
 qual_frame_step: 22
-phys_time_s: 0.5        # s per run after the certified seed, 12 object/bowl frames
+phys_time_s: 30.0       # s, safety net; 12 object/bowl frames
 phys_seeds: 1
-tori_time_s: 0.5        # s per run, 4 tori
+tori_time_s: 30.0       # s, safety net; 4 tori
+phys_iterations: {bitstar: 50}   # the seed's certificate and a few refinement steps
+tori_iterations: {bitstar: 50}
+tori_plain_iterations: 100
+phys_trials: smoke
 additional_frame_step: 6     # fig-additional-scenarios: every 6th frame and A-D
 hookfish_time_s: 20.0
 hookfish_iterations: 40

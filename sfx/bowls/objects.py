@@ -18,7 +18,7 @@ in the meshes. Metres, kilograms.
   ``rho(s) = r_tip + (t/2 - r_tip)(1 - s^4)``, ``d(s) = (w - t)/2 (1 - s^4)``,
   ``w = 30.7 mm`` (body x), ``t = 23.3 mm`` (body z), ``r_tip`` =
   ``BANANA_TIP_RADIUS`` = 2 mm; between stations each of the three lines is a
-  :class:`sfx.sdf.TaperedSegment` (radius linear between stations). The arc's half angle
+  :class:`sfx.collision.sdf.TaperedSegment` (radius linear between stations). The arc's half angle
   ``asin((134.5/2 - r_tip) / 86.5) = 49.0 deg`` makes the tips 134.5 mm apart (arc
   97.9 deg, centreline 147.8 mm: the facts give 97-102 deg and ~146 mm). The box is
   47.0 x 134.5 x 23.3 mm: the facts' 54 mm in body x cannot be met together with the
@@ -33,7 +33,7 @@ in the meshes. Metres, kilograms.
   out by the shortest translation (no lift frees it from a vertical face).
 * ``torus_45/60/90/120``: a solid torus (centre-circle and tube radius from the facts)
   about body z with the sector ``cut_deg`` removed by two radial planes through the axis
-  (**flat** cut faces: :class:`sfx.sdf.TorusSector`), the gap centred at
+  (**flat** cut faces: :class:`sfx.collision.sdf.TorusSector`), the gap centred at
   ``gap_azimuth_deg`` about the torus centre, which lies ``(R + a^2/(4R)) sin(alpha/2) /
   (alpha/2)`` (alpha = 360 deg - cut) from the centre of mass toward the gap.
 
@@ -52,10 +52,7 @@ from functools import cache
 import numpy as np
 
 from sfx.bowls import facts as bowl_facts
-from sfx.errors import InvalidConfig, UnknownName
-from sfx.geometry import Capsule, Cylinder, Pose, Shape, Sphere, quat_from_z_to, torus_capsules
-from sfx.models import G, RigidBody
-from sfx.sdf import (
+from sfx.collision.sdf import (
     Ball,
     Piece,
     SolidCylinder,
@@ -65,6 +62,9 @@ from sfx.sdf import (
     piece_rows,
     transformed,
 )
+from sfx.errors import InvalidConfig, UnknownName
+from sfx.geometry import Cylinder, Mesh, Pose, Shape, Sphere, capsule_chain, quat_from_z_to
+from sfx.objects import ExactBody, G
 
 __all__ = ["OBJECT_NAMES", "BowlObject", "integrate", "make_object"]
 
@@ -78,7 +78,7 @@ BANANA_STATIONS = 9
 """Stations of the banana's section along the arc, tip to tip."""
 INTEGRATION_STEP = 0.4e-3
 """Grid step of the banana's mass-property integration (m)."""
-TORUS_SIM_CAPSULES = 12
+TORUS_SIM_CAPSULES = 14
 """Capsules along a torus's arc in its ``sim_shapes`` (plus two cut-face cylinders)."""
 
 
@@ -93,7 +93,7 @@ class BowlObject:
     mass : kg (facts).
     volume : m^3 of the modelled solid.
     inertia : (3, 3) inertia tensor about the centre of mass, mesh axes (kg m^2).
-    pieces : the exact description for :class:`sfx.sdf.SdfCollision`.
+    pieces : the exact description for :class:`sfx.collision.sdf.SdfCollision`.
     sim_shapes : <= 16 :mod:`sfx.geometry` primitives approximating it (for pybullet
         dynamics and comparisons; not exact).
     radius : bounding radius about the centre of mass (m).
@@ -125,9 +125,15 @@ class BowlObject:
             vecs[:, 2] *= -1
         return tuple(float(v) for v in Rotation.from_matrix(vecs).as_quat())
 
-    def model(self, g: float = G) -> RigidBody:
-        """The rigid-body model (E = m g z of the centre of mass) on :attr:`sim_shapes`."""
-        return RigidBody(shapes=self.sim_shapes, mass=self.mass, g=g)
+    def model(self, g: float = G, escapes: tuple[np.ndarray, ...] = ()) -> ExactBody:
+        """The rigid-body model (E = m g z of the centre of mass, Sec. III): the exact
+        :attr:`pieces` for the ``sdf`` backend, :attr:`sim_shapes` for pybullet, the
+        pieces' mesh for pictures, and scripted ``escapes`` (waypoints from a start pose
+        into the goal region) offered as seed paths."""
+        verts, faces = self.mesh()
+        return ExactBody(shapes=self.sim_shapes, mass=self.mass, g=g, pieces=self.pieces,
+                         bound=self.radius, escapes=tuple(escapes),
+                         picture=(Mesh(verts, faces, concave=True),))
 
     def mesh(self, n: int = 24) -> tuple[np.ndarray, np.ndarray]:
         """A triangle mesh (vertices (V, 3) m, faces (F, 3)) of the pieces for pictures:
@@ -230,14 +236,7 @@ def _torus(name: str, big: float, a: float, cut_deg: float, mass: float,
     inertia = _inertia(mass, vol, second, com)
     shift = Pose(tuple(-com))
     pieces = (transformed(TorusSector(big, a, phi0, phi1), shift),)
-    beta = math.asin(a / big)
-    sim: list[Shape] = list(torus_capsules(big, a, TORUS_SIM_CAPSULES,
-                                           sector=(phi0 + beta, phi1 - beta)))
-    for phi, into in ((phi0, 1.0), (phi1, -1.0)):  # discs flush with the cut planes
-        tangent = np.array([-math.sin(phi), math.cos(phi), 0.0]) * into
-        centre = big * np.array([math.cos(phi), math.sin(phi), 0.0]) + 0.5 * a * tangent
-        sim.append(Cylinder(a, a, pose=Pose(tuple(centre), quat_from_z_to(tangent))))
-    sim = [_shift_shape(s, shift) for s in sim]
+    sim = [_shift_shape(s, shift) for s in torus_sim_shapes(big, a, phi0, phi1)]
     phis = np.linspace(phi0, phi1, 7201)
     circle = np.stack([big * np.cos(phis), big * np.sin(phis), np.zeros_like(phis)], 1) - com
     radius = float(np.linalg.norm(circle, axis=1).max()) + a + 1e-6
@@ -292,24 +291,77 @@ def _banana(mass: float, length: float, bend: float, width: float,
     inertia[1, 2] = inertia[2, 1] = 0.0  # symmetric about y = 0 and z = 0
     shift = Pose(tuple(-com))
     body = tuple(transformed(p, shift) for p in pieces)
-    sim: list[Shape] = []
-    rho, d, out = info["rho"], info["d"], info["out"]
-    for side in (-1.0, 1.0):  # two rows of capsules of varying radius
-        pts = (bend + side * d)[:, None] * out
-        for k in range(len(rho) - 1):
-            a, b = pts[k], pts[k + 1]
-            rc = 0.5 * (rho[k] + rho[k + 1])
-            e = (b - a) / np.linalg.norm(b - a)
-            # a capsule of the mean radius, its ends pulled in not to poke past the balls
-            a, b = a + max(rc - rho[k], 0.0) * e, b - max(rc - rho[k + 1], 0.0) * e
-            sim.append(Capsule(rc, float(np.linalg.norm(b - a)),
-                               pose=Pose(tuple(0.5 * (a + b)), quat_from_z_to(b - a))))
-    sim = [_shift_shape(s, shift) for s in sim]
+    sim = [_shift_shape(s, shift) for s in banana_sim_shapes(pieces)]
     radius = max(max(np.linalg.norm(p.a) + p.ra, np.linalg.norm(p.b) + p.rb) for p in body)
     dims = {"length": length, "bend_radius": bend, "width": width, "thickness": thickness,
             "tip_radius": BANANA_TIP_RADIUS, "half_angle_deg": math.degrees(info["half_angle"]),
             "centre_of_curvature_x": float(-com[0])}
     return BowlObject("banana", mass, vol, inertia, body, tuple(sim), float(radius), dims)
+
+
+def torus_sim_shapes(big: float, a: float, phi0: float, phi1: float,
+                     n_capsules: int = TORUS_SIM_CAPSULES) -> list[Shape]:
+    """The torus sector ``phi0..phi1`` (centre at the origin, axis z) as pybullet
+    primitives for dynamics: at each cut a cylinder of the tube radius and length ``a``
+    along the tangent, its outer face in the cut plane (the flat cut faces exact); between
+    them a chain of ``n_capsules`` capsules of the tube radius whose inner vertices lie at
+    ``2 / (1 + cos(d / 2))`` times the centre radius (d: the chords' angle) (the chords
+    straddle the centre circle: within +-0.35 mm of it for 14 capsules over 315 deg; the
+    chain's first and last vertex, the cylinders' inner face centres, lie
+    sqrt(R^2 + a^2) - R = 1.3 mm outside it)."""
+    ends, shapes = [], []
+    for phi, into in ((phi0, 1.0), (phi1, -1.0)):
+        tangent = np.array([-math.sin(phi), math.cos(phi), 0.0]) * into
+        foot = big * np.array([math.cos(phi), math.sin(phi), 0.0])
+        shapes.append(Cylinder(a, a, pose=Pose(tuple(foot + 0.5 * a * tangent),
+                                               quat_from_z_to(tangent))))
+        ends.append(foot + a * tangent)
+    gap = math.atan2(a, big)
+    inner = np.linspace(phi0 + gap, phi1 - gap, n_capsules + 1)[1:-1]
+    f = 2.0 / (1.0 + math.cos(0.5 * (inner[1] - inner[0]))) if len(inner) > 1 else 1.0
+    ring = f * big * np.stack([np.cos(inner), np.sin(inner), np.zeros_like(inner)], 1)
+    return shapes + capsule_chain(np.vstack([ends[0], ring, ends[1]]), a)
+
+
+SPHERE_POINTS = 96
+"""Points per ball of the banana's sim hulls (a Fibonacci lattice)."""
+
+
+def _sphere_lattice(n: int) -> tuple[np.ndarray, float]:
+    """``n`` unit vectors (a Fibonacci lattice) scaled so that their hull's facets
+    straddle the unit sphere, and the largest distance of the hull from the sphere."""
+    from scipy.spatial import ConvexHull
+
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    phi = math.pi * (3.0 - math.sqrt(5.0)) * k
+    r = np.sqrt(1.0 - z * z)
+    u = np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
+    d_min = float(-ConvexHull(u).equations[:, 3].max())  # nearest facet plane
+    f = 2.0 / (1.0 + d_min)
+    return f * u, f - 1.0
+
+
+def banana_sim_shapes(pieces: list[TaperedSegment]) -> list[Shape]:
+    """The banana for dynamics: between consecutive stations, the convex hull of the six
+    end balls of its three tapered segments (:func:`banana_pieces`, their order), as a
+    convex :class:`~sfx.geometry.Mesh` (balls sampled by :data:`SPHERE_POINTS` points,
+    scaled so that the hull straddles them: within +-1.4 % of a ball's radius, 0.16 mm).
+    The hull of the balls contains the three segments' union and fills the section's
+    flanks (<= 0.15 mm); pybullet erodes and re-inflates it by its hull margin."""
+    from scipy.spatial import ConvexHull
+
+    unit, _ = _sphere_lattice(SPHERE_POINTS)
+    n = len(pieces) // 3
+    out: list[Shape] = []
+    for k in range(n):
+        segs = [pieces[line * n + k] for line in range(3)]
+        pts = np.vstack([np.asarray(c) + r * unit for s in segs
+                         for c, r in ((s.a, s.ra), (s.b, s.rb))])
+        hull = ConvexHull(pts)
+        v = pts[hull.vertices]
+        out.append(Mesh(v, ConvexHull(v).simplices, concave=False))
+    return out
 
 
 def integrate(pieces: list[Piece] | tuple[Piece, ...], step: float

@@ -31,6 +31,7 @@ BACKENDS: dict[str, str | Factory] = {
     "capsules": "sfx.collision.factories:capsules",
     "frustum": "sfx.collision.factories:frustum",
     "ellipses": "sfx.collision.factories:ellipses",
+    "sdf": "sfx.collision.sdf:sdf_collision",
     "planar": "sfx.collision.planar:planar_collision",
     "polylines": "sfx.collision.polylines:polylines_collision",
 }
@@ -44,6 +45,9 @@ BACKENDS: dict[str, str | Factory] = {
 * ``frustum``: exact tests of polylines against one vertical
   :class:`~sfx.geometry.Frustum` (:mod:`sfx.collision.frustum`);
 * ``ellipses``: planar points among ellipses (:mod:`sfx.collision.ellipses`);
+* ``sdf``: exact compiled tests of a rigid union of balls, tapered segments, solid
+  cylinders and cut tori among solids of revolution and boxes (:mod:`sfx.collision.sdf`;
+  the bowls' default);
 * ``planar``: exact 2D tests of planar models' polygons among prism and box obstacles
   (:mod:`sfx.collision.planar`);
 * ``polylines``: exact compiled tests of objects made of capsule polylines (a star of

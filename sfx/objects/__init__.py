@@ -6,8 +6,9 @@
   :class:`DisplacementMetric`), its goal condition, its collision geometry
   (:class:`RigidParts` or :class:`PointChain`), its shapes at a configuration, and an
   optional compiled energy (:class:`CompiledEnergy`).
-* ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody`, ``chain.py``
-  :class:`Chain` (with compiled kinematics), ``band.py`` :class:`Band`, ``planar.py``
+* ``point.py`` :class:`PointMass`, ``rigid.py`` :class:`RigidBody` (and
+  :class:`ExactBody`: exact pieces and scripted escapes), ``chain.py`` :class:`Chain`
+  (with compiled kinematics), ``band.py`` :class:`Band`, ``planar.py``
   :class:`PlanarBody` (a rigid body in the plane with elastic arms, Eq. 1 in 2D).
 * ``quaternion.py``: the one quaternion module (xyzw, Hamilton product).
 
@@ -31,7 +32,7 @@ from sfx.objects.base import (
 from sfx.objects.chain import Chain
 from sfx.objects.planar import PlanarArm, PlanarBody
 from sfx.objects.point import PointMass
-from sfx.objects.rigid import RigidBody
+from sfx.objects.rigid import ExactBody, RigidBody
 
 G = 9.81
 """Standard gravity used by the 3D scenarios, m/s^2."""
@@ -52,6 +53,7 @@ __all__ = [
     "PlanarBody",
     "PointChain",
     "PointMass",
+    "ExactBody",
     "RigidBody",
     "RigidParts",
 ]
