@@ -11,6 +11,7 @@ must agree outside the band ``0 <= c <= GAP``.
 """
 
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -274,7 +275,7 @@ def test_collision_flags_agree_with_the_sampling_oracle(name):
     f = facts.load()
     obj = make_object(name)
     samples = Samples(obj)
-    rng = np.random.default_rng(abs(hash(name)) % 1000)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) % 1000)  # fixed: str hash is salted
     checked = undecided = 0
     for bowl_name, n in (("S", 600), ("M", 300), ("L", 300)):
         bowl = f.bowls[bowl_name]
