@@ -28,8 +28,11 @@ hydra:
   run:
     dir: outputs/${scenario.name}/${estimator.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}-${sfx.unique:}   # unique: two sweeps in one second
     subdir: ${hydra.job.override_dirname}
+  callbacks:
+    sweep_summary:            # summaries of submitit tasks on the submitting console
+      _target_: sfx.run.SweepSummary
   job:
     chdir: false
     config:

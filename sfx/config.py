@@ -193,6 +193,26 @@ def register_configs() -> None:
 register_configs()
 
 
+def _unique_id() -> str:
+    """A per-process id (pid and 4 random hex digits): Hydra's sweep folder carries it, so
+    that two sweeps started in the same second do not share ``multirun/<time>/``. Cached
+    per config (as Hydra's ``now``): every job of one sweep sees the same value."""
+    import os
+    import secrets
+
+    return f"{os.getpid()}-{secrets.token_hex(2)}"
+
+
+def _register_resolvers() -> None:
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver("sfx.unique"):
+        OmegaConf.register_new_resolver("sfx.unique", _unique_id, use_cache=True)
+
+
+_register_resolvers()
+
+
 def conf_dir() -> str:
     """Absolute path of the ``conf/`` folder (the checkout's, or the installed package's
     copy: :func:`sfx.paths.conf_dir`)."""

@@ -75,6 +75,7 @@ import datetime as dt
 import hashlib
 import json
 import math
+import os
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -148,10 +149,31 @@ def row(r: EscapeResult) -> dict:
     }
 
 
-def results_table(results: Iterable[EscapeResult]) -> pd.DataFrame:
+def _fits(r: dict) -> bool:
+    """A row whose integer columns fit int64 (a seed of 20 digits does not)."""
+    return all(v is None or -2**63 <= int(v) < 2**63 for k, v in r.items()
+               if COLUMNS[k] in ("int64", "Int64"))
+
+
+def results_table(results: Iterable[EscapeResult],
+                  skipped: list[tuple[str, str]] | None = None) -> pd.DataFrame:
     """The table of ``results`` (columns and dtypes of :data:`COLUMNS`), sorted by
-    scenario, frame, estimator, planner, seed and store key."""
-    df = pd.DataFrame([row(r) for r in results], columns=list(COLUMNS))
+    scenario, frame, estimator, planner, seed and store key. A result whose row cannot be
+    made (a value of the wrong type, an integer beyond int64) is left out and listed in
+    ``skipped`` as (store key, reason)."""
+    rows = []
+    for r in results:
+        try:
+            values = row(r)
+            if not _fits(values):
+                raise OverflowError("an integer column beyond int64")
+        except (TypeError, ValueError, OverflowError, AttributeError) as err:
+            if skipped is None:
+                raise
+            skipped.append((r.config_hash, f"{type(err).__name__}: {err}"))
+            continue
+        rows.append(values)
+    df = pd.DataFrame(rows, columns=list(COLUMNS))
     df = df.astype(COLUMNS)
     keys = ["scenario", "frame", "estimator", "planner", "seed", "config_hash"]
     return df.sort_values(keys, kind="stable").reset_index(drop=True)
@@ -168,10 +190,14 @@ def select(results: Iterable[EscapeResult], scenario: str | None = None,
 
 
 def load_results(store_dir: str | Path, scenario: str | None = None,
-                 frame: int | str | None = None) -> list[EscapeResult]:
-    """The stored results of ``store_dir`` (filtered as :func:`select`); none is an error."""
+                 frame: int | str | None = None,
+                 bad: list[tuple[Path, str]] | None = None) -> list[EscapeResult]:
+    """The stored results of ``store_dir`` (filtered as :func:`select`); none is an error.
+    Unreadable entries are skipped and listed in ``bad`` as (path, reason)."""
     store = ResultStore(store_dir)
-    out = select(store.results(), scenario, frame)
+    if not store.root.is_dir():
+        raise InvalidConfig("store", str(store_dir), "a folder holding a result store")
+    out = select(store.results(bad), scenario, frame)
     if not out:
         what = "" if scenario is None and frame is None else (
             f" of scenario {scenario or 'any'} at frame {'any' if frame is None else frame}")
@@ -181,29 +207,64 @@ def load_results(store_dir: str | Path, scenario: str | None = None,
 
 
 def to_table(store_dir: str | Path, scenario: str | None = None,
-             frame: int | str | None = None) -> pd.DataFrame:
-    """One row per run of the store (columns of :data:`COLUMNS`, see the module docstring)."""
-    return results_table(load_results(store_dir, scenario, frame))
+             frame: int | str | None = None,
+             skipped: list[tuple[str, str]] | None = None) -> pd.DataFrame:
+    """One row per run of the store (columns of :data:`COLUMNS`, see the module docstring).
+    Bad entries (unreadable files, rows that cannot be made) are left out and listed in
+    ``skipped`` as (path or key, reason)."""
+    bad: list[tuple[Path, str]] = []
+    results = load_results(store_dir, scenario, frame, bad)
+    rows: list[tuple[str, str]] = []
+    df = results_table(results, rows)
+    if skipped is not None:
+        skipped += [(str(p), why) for p, why in bad] + rows
+    return df
+
+
+def check_output(path: Path, suffixes: tuple[str, ...]) -> None:
+    """Refuse an output path that is a folder, has the wrong suffix or cannot be written
+    (before any work)."""
+    if path.is_dir():
+        raise InvalidConfig("--out", str(path), "a file name (this is an existing folder): "
+                            f"e.g. {path / ('runs' + suffixes[0])}")
+    if path.suffix not in suffixes:
+        raise InvalidConfig("--out", str(path), f"a file ending in {' or '.join(suffixes)}")
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise InvalidConfig("--out", str(path), f"a path in a writable folder ({parent} is "
+                            "not one)")
 
 
 def export_table(store_dir: str | Path, path: str | Path, scenario: str | None = None,
-                 frame: int | str | None = None) -> Path:
+                 frame: int | str | None = None,
+                 skipped: list[tuple[str, str]] | None = None) -> Path:
     """Write :func:`to_table` to ``path``: parquet or CSV by its suffix."""
     path = Path(path)
-    if path.suffix not in TABLE_SUFFIXES:
-        raise InvalidConfig("--out", str(path), "a file ending in .parquet or .csv")
-    return write_table(to_table(store_dir, scenario, frame), path)
+    check_output(path, TABLE_SUFFIXES)
+    return write_table(to_table(store_dir, scenario, frame, skipped), path)
+
+
+def _replace_atomic(path: Path, write) -> None:
+    """``write(tmp)`` then rename ``tmp`` onto ``path``; the temporary is removed if
+    either fails."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        write(tmp)
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def write_table(df: pd.DataFrame, path: Path) -> Path:
     """Write ``df`` atomically (a temporary file renamed into place) as parquet or CSV."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
     if path.suffix == ".parquet":
-        df.to_parquet(tmp, index=False)
+        _replace_atomic(path, lambda tmp: df.to_parquet(tmp, index=False))
     else:
-        df.to_csv(tmp, index=False, float_format="%.17g")
-    tmp.replace(path)
+        _replace_atomic(path, lambda tmp: df.to_csv(tmp, index=False, float_format="%.17g"))
     return path
 
 
@@ -443,10 +504,11 @@ def export_ompl_log(results: Sequence[EscapeResult], path: str | Path,
         else:
             exp = f"{experiment}_{name}" if experiment else name
             target = path.with_name(f"{path.stem}.{exp.replace('/', '-')}{path.suffix}")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = target.with_name(f".{target.name}.tmp")
-        tmp.write_text(ompl_log(runs, exp))
-        tmp.replace(target)
+        if target.is_dir():
+            raise InvalidConfig("--out", str(target), "a file name (this is an existing "
+                                "folder)")
+        text = ompl_log(runs, exp)
+        _replace_atomic(target, lambda tmp, text=text: tmp.write_text(text))
         written.append(target)
     return written
 
@@ -465,15 +527,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--experiment", default=None, help="experiment name of the OMPL log")
     a = ap.parse_args(argv)
     out = Path(a.out)
+    skipped: list[tuple[str, str]] = []
     try:
         if out.suffix == LOG_SUFFIX:
-            paths = export_ompl_log(load_results(a.store, a.scenario, a.frame), out,
+            check_output(out, (LOG_SUFFIX,))
+            bad: list[tuple[Path, str]] = []
+            paths = export_ompl_log(load_results(a.store, a.scenario, a.frame, bad), out,
                                     a.experiment)
+            skipped = [(str(p), why) for p, why in bad]
         else:
-            paths = [export_table(a.store, out, a.scenario, a.frame)]
+            paths = [export_table(a.store, out, a.scenario, a.frame, skipped)]
     except SfxError as err:
         sys.stderr.write(f"error: {err}\n")
         return 2
+    except OSError as err:
+        sys.stderr.write(f"error: --out = {str(out)!r} could not be written: {err}\n")
+        return 2
+    for where, why in skipped:
+        sys.stderr.write(f"skipped {where}: {why}\n")
+    if skipped:
+        sys.stderr.write(f"skipped {len(skipped)} bad store entr"
+                         f"{'y' if len(skipped) == 1 else 'ies'} (not exported)\n")
     for p in paths:
         sys.stdout.write(f"wrote {p}\n")
     return 0

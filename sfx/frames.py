@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sfx.errors import InvalidConfig, InvalidData
+from sfx.validate import MAGNITUDE_LIMIT
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -94,6 +95,10 @@ class FrameSet:
                 f"an index 0..{n - 1}, 'all', or a label of scenario {self.scenario}: "
                 f"{', '.join(named[:20]) or 'none'}",
             )
+        if isinstance(frame, bool) or not isinstance(frame, int | str | np.integer):
+            if not (isinstance(frame, float) and frame.is_integer()):
+                raise InvalidConfig("frame", frame, f"an index 0..{n - 1}, 'all', or a label "
+                                    f"of scenario {self.scenario} (one frame, an integer)")
         i = int(frame)
         j = i + n if i < 0 else i
         if not 0 <= j < n:
@@ -147,6 +152,8 @@ class FrameSet:
 
         d = Path(directory)
         path = d / f"{scenario}.csv"
+        if not path.is_file():  # missing, or under a path that is not a folder
+            raise FileNotFoundError(str(path))
         try:
             table = pd.read_csv(path, keep_default_na=False)
         except FileNotFoundError:
@@ -157,13 +164,42 @@ class FrameSet:
         if missing:
             raise InvalidData(str(path), ",".join(missing), "header", "missing", f"columns {list(COLUMNS)}")
         values = pd.to_numeric(table["value"], errors="coerce")
-        bad = values.isna() & (table["value"].astype(str).str.strip() != "")
-        if bad.any():
+        # an empty value is a per-frame scalar that does not apply (NaN), never a
+        # coordinate of the object, an obstacle's pose or a stored path
+        empty_param = (table["body"].astype(str) == "param") & (
+            table["value"].astype(str).str.strip() == "")
+        bad = values.isna() & ~empty_param & ~table["value"].astype(str).str.strip().isin(
+            ["nan", "NaN"])
+        if bad.any():  # a non-numeric or an emptied value
             i = int(np.flatnonzero(bad)[0])
             raise InvalidData(str(path), "value", i + 2, table["value"].iloc[i], "a number")
+        v = values.to_numpy(float)
+        is_param = (table["body"].astype(str) == "param").to_numpy()
+        # configurations and poses are finite; a per-frame scalar may be inf (none found)
+        bad = ~is_param & (~np.isfinite(v) | (np.abs(v) > MAGNITUDE_LIMIT))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidData(str(path), "value", i + 2, table["value"].iloc[i],
+                              f"a finite number of magnitude <= {MAGNITUDE_LIMIT:g} (m, or the "
+                              "unit of its coord)")
         table["value"] = values
+        for col in ("frame", "k"):
+            ints = pd.to_numeric(table[col], errors="coerce")
+            bad = ints.isna() | (ints != ints.round()) | (ints < 0)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise InvalidData(str(path), col, i + 2, table[col].iloc[i],
+                                  "a non-negative integer")
+            table[col] = ints.astype(int)
+        dup = table.duplicated(["frame", "body", "k"], keep=False)
+        if dup.any():
+            rows = (np.flatnonzero(dup)[:4] + 2).tolist()
+            first = table[dup].iloc[0]
+            raise InvalidData(str(path), "frame, body, k", rows,
+                              f"({first['frame']}, {first['body']!r}, {first['k']})",
+                              "one row per frame, body and k (duplicated rows)")
         meta_path = d / f"{scenario}.json"
-        meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+        meta = _read_note(meta_path) if meta_path.exists() else {}
         frames: list[Frame] = []
         coords: list[str] | None = None
         for idx, g in table.groupby("frame", sort=True):
@@ -172,6 +208,16 @@ class FrameSet:
             if "object" not in parts:
                 raise InvalidData(str(path), "body", f"frame {idx}", "no object rows", "rows with body=object")
             obj = parts.pop("object")
+            for body, part in parts.items():
+                if body.startswith("path."):
+                    if len(part) % len(obj):
+                        raise InvalidData(str(path), "body", f"frame {idx}", body,
+                                          f"a path of whole configurations ({len(obj)} rows "
+                                          f"each); it has {len(part)} rows")
+                elif body != "param" and len(part) != len(POSE_COORDS):
+                    raise InvalidData(str(path), "body", f"frame {idx}", body,
+                                      f"an obstacle pose of {len(POSE_COORDS)} rows "
+                                      f"({' '.join(POSE_COORDS)}); it has {len(part)}")
             coords = obj["coord"].astype(str).tolist()
             params = parts.pop("param", None)
             dim = len(obj)
@@ -191,6 +237,21 @@ class FrameSet:
         if [f.index for f in frames] != list(range(len(frames))):
             raise InvalidData(str(path), "frame", "*", [f.index for f in frames][:10], "indices 0..n-1 without gaps")
         return cls(scenario=scenario, frames=frames, meta=meta, coords=coords)
+
+
+def _read_note(path: Path) -> dict[str, Any]:
+    """The JSON note of a frame table: an object, else InvalidData naming the file."""
+    text = path.read_text()
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise InvalidData(str(path), "*", f"line {err.lineno}", text[:40],
+                          "a JSON object (the note of how the frames were made; delete the "
+                          "note and its table to make them again)") from err
+    if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
+        raise InvalidData(str(path), "params", "note", str(meta)[:40],
+                          "a JSON object whose 'params' is an object")
+    return meta
 
 
 def _is_int(s: str) -> bool:
@@ -236,6 +297,9 @@ def load_or_make(
         if fs.meta.get("params") == want:
             fs.scenario = scenario
             return fs
+    from sfx.store import check_writable
+
+    check_writable(d, "frames_dir")  # before the frames are made, not after
     log.info("making the frames of %s (%s)", scenario, want)
     fs = make()
     fs.meta = dict(fs.meta, params=want)

@@ -127,6 +127,23 @@ class EscapeProblem:
         m = self.model
         if self.start.shape != (m.dim,):
             raise InvalidConfig("start", self.start.tolist(), f"a vector of {m.dim} numbers")
+        if not np.all(np.isfinite(self.start)):
+            raise InvalidConfig("start", self.start.tolist(), "finite numbers")
+        for name, box in (("low", self.low), ("high", self.high)):
+            if not np.all(np.isfinite(box)):
+                raise InvalidConfig(f"bounds {name}", box.tolist(), "finite numbers (m)")
+        # overflow: the energy must stay finite over the bounds (E = m g z with m = 1e308
+        # is inf at the start; a huge stiffness overflows away from it)
+        probe = np.repeat(self.start[None], 3, 0)
+        probe[1, m.bounded_indices] = self.low
+        probe[2, m.bounded_indices] = self.high
+        with np.errstate(over="ignore", invalid="ignore"):
+            energies = np.asarray(m.energy(probe), dtype=float)
+        if not np.all(np.isfinite(energies)):
+            raise InvalidConfig(
+                "energy", energies.tolist(),
+                "finite energies (J) at the start and the corners of the bounds: the model's "
+                "masses, g or stiffnesses overflow float64; lower them")
         idx = m.bounded_indices
         names = m.coordinate_names
         for i, lo, hi in zip(idx, self.low, self.high, strict=True):

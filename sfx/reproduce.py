@@ -33,6 +33,7 @@ from typing import Any, TextIO
 
 import pandas as pd
 
+from sfx.errors import SfxError
 from sfx.reports import NotebookFailed, execute_notebook, git_state, write_index, write_json
 from sfx.store import write_atomic
 
@@ -591,6 +592,20 @@ def _sections(reports: Path) -> list[tuple[str, str]]:
     return out
 
 
+def _check_arguments(a: argparse.Namespace) -> None:
+    """Refuse --jobs < 1 and a --store or --reports that cannot be written, before any
+    notebook spends its budgets (InvalidConfig; an unknown --only is refused by
+    :func:`reproduce`)."""
+    from sfx.errors import InvalidConfig
+    from sfx.paths import resolve
+    from sfx.store import check_writable
+
+    if a.jobs < 1:
+        raise InvalidConfig("--jobs", a.jobs, "a positive number of processes")
+    check_writable(resolve(a.store), "--store")
+    check_writable(resolve(a.reports), "--reports")
+
+
 def main(argv: list[str] | None = None, prog: str = "python -m sfx.reproduce") -> int:
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     ap.add_argument("--profile", default="quick", choices=["smoke", "quick", "paper"])
@@ -609,11 +624,15 @@ def main(argv: list[str] | None = None, prog: str = "python -m sfx.reproduce") -
                         format="%(asctime)s %(message)s")
     t0 = time.perf_counter()
     try:
+        _check_arguments(a)
         path = reproduce(a.profile, a.reports, a.store, a.only, a.jobs, force=a.force,
                          verbose=a.verbose)
     except NotebookFailed as err:
         sys.stderr.write(f"error: {err}\n")
         return 1
+    except SfxError as err:  # an input refused before any notebook ran
+        sys.stderr.write(f"error: {err}\n")
+        return 2
     except KeyboardInterrupt:
         sys.stderr.write("interrupted: stored runs are kept; rerun to resume\n")
         return 130

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import hydra
+from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from sfx.config import Config, conf_dir
@@ -32,7 +33,8 @@ from sfx.errors import InvalidConfig, SfxError
 from sfx.estimators import Budget, estimate
 from sfx.result import EscapeResult
 from sfx.scenarios import frames_of, load_scene
-from sfx.store import ResultStore, config_dict, config_key, write_atomic
+from sfx.store import ResultStore, check_writable, config_dict, config_key, write_atomic
+from sfx.validate import check_config
 
 if TYPE_CHECKING:
     from sfx.frames import FrameSet
@@ -88,6 +90,8 @@ def run_frames(cfg: Config, output_dir: str | Path | None = None,
     its improvements on stderr (:class:`sfx.progress.BoundLine`)."""
     from sfx.progress import BoundLine, reporting
 
+    check_config(cfg)
+    _check_writable(cfg, output_dir)
     fs = frames_of(cfg.scenario, cfg.frames_dir)
     indices = list(range(len(fs))) if cfg.frame == "all" else [fs.index_of(cfg.frame)]
     out = []
@@ -108,14 +112,23 @@ def run(cfg: Config, output_dir: str | Path | None = None,
         frames: FrameSet | None = None) -> EscapeResult:
     """Run (or fetch from the store) the escape-energy estimate of one config; ``frames``:
     the scenario's frame table if already read (it is read once otherwise)."""
+    check_config(cfg)
+    _check_writable(cfg, output_dir)
     frames = frames if frames is not None else frames_of(cfg.scenario, cfg.frames_dir)
     cfg = resolve_frame(cfg, frames)
     key = config_key(cfg)
     store = ResultStore(cfg.store) if cfg.store else None
+    recompute = False
     if store is not None:
         store.clean()
     if store is not None and not cfg.force:
         hit = store.get(key)
+        recompute = hit is not None and budget_starved(hit)
+        if recompute:
+            log.warning("the stored result of %s found no certified path in %d iterations "
+                        "(budget-starved, e.g. by compilation on a cold start): recomputed",
+                        key, hit.iterations)
+            hit = None
         if hit is not None:
             log.info("stored already (%s): skipped", key)
             _write_outputs(hit, output_dir)
@@ -140,10 +153,42 @@ def run(cfg: Config, output_dir: str | Path | None = None,
         log.warning("%s: the time limit (budget.time_s = %g s) ended the run before its "
                     "iteration budget (%d): its result depends on the machine's speed",
                     name, cfg.budget.time_s, cfg.budget.iterations)
+    if result.over_budget:
+        log.warning("the run took %.2f s on a %.3g s budget (over by %.2f s)",
+                    result.wall_time_s, result.budget_time_s or cfg.budget.time_s,
+                    result.budget_overrun_s)
+    if budget_starved(result):
+        result = replace(result, notes={**result.notes, "budget_starved": True})
+        log.warning("no certified path in %d iterations: the budget was starved (stored, "
+                    "and recomputed by the next run of this config)", result.iterations)
     _write_outputs(result, output_dir)
     if store is not None:
-        store.put(result)
+        store.put(result, replacing=cfg.force or recompute)
     return result
+
+
+STARVED_ITERATIONS = 10
+"""A run of a sampling estimator that found no certified path in fewer iterations than
+this was starved of its budget (numba compiling on a cold install, a loaded machine): its
+stored result is not reused but recomputed."""
+
+
+def budget_starved(result: EscapeResult) -> bool:
+    """No certified path after fewer than :data:`STARVED_ITERATIONS` iterations of a
+    sampling estimator (the grid solver is exact and not anytime: never starved; a run
+    that used up an iteration budget below the threshold is not starved either)."""
+    cap = ((result.config or {}).get("budget") or {}).get("iterations")
+    limit = STARVED_ITERATIONS if cap is None else min(STARVED_ITERATIONS, int(cap))
+    return (not math.isfinite(result.escape_energy) and result.estimator != "grid"
+            and result.iterations < limit)
+
+
+def _check_writable(cfg: Config, output_dir: str | Path | None) -> None:
+    """The store and the output folder must take files before any budget is spent."""
+    if cfg.store:
+        check_writable(cfg.store, "store")
+    if output_dir is not None:
+        check_writable(output_dir, "hydra.run.dir")
 
 
 def _write_outputs(result: EscapeResult, output_dir: str | Path | None) -> None:
@@ -253,6 +298,28 @@ def main(dcfg: DictConfig) -> None:
     sys.stdout.flush()
 
 
+class SweepSummary(Callback):
+    """Hydra callback: after a sweep on a submitit launcher (``slurm``, ``local``), print
+    every run's summary line on the submitting console (the tasks print theirs into
+    their ``.submitit`` logs only), read from the ``result.json`` each run wrote."""
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: object) -> None:
+        import json
+
+        launcher = str(OmegaConf.select(config, "hydra.launcher._target_", default=""))
+        if "submitit" not in launcher:
+            return  # joblib workers print on this console already
+        sweep = Path(str(config.hydra.sweep.dir))
+        for p in sorted(sweep.glob("**/result.json")):
+            try:
+                r = EscapeResult.from_dict(json.loads(p.read_text()))
+            except (OSError, ValueError, TypeError) as err:
+                sys.stderr.write(f"warning: {p}: unreadable result ({err})\n")
+                continue
+            sys.stdout.write(r.summary() + "\n")
+        sys.stdout.flush()
+
+
 GROUPS = ("scenario", "estimator", "planner", "profile", "hydra/launcher")
 """The config groups a run is composed from (``conf/config.yaml``'s defaults)."""
 
@@ -284,6 +351,83 @@ def help_text(overrides: list[str], prog: str = "sfx run") -> str:
             "Hydra's own flags\n")
 
 
+ARRAY_LIMIT = 1000
+"""Runs per SLURM array (SLURM's default ``MaxArraySize`` is 1001): a bigger sweep is
+submitted as consecutive arrays of at most this many (``SFX_ARRAY_LIMIT`` overrides)."""
+
+
+def _launcher(args: list[str]) -> str | None:
+    for a in args:
+        if a.startswith("hydra/launcher="):
+            return a.split("=", 1)[1]
+    return None
+
+
+def _swept_values(args: list[str], key: str) -> list[str]:
+    """Every value ``key`` takes in a command line's sweep (one if not swept)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(
+            [a for a in args if not a.startswith("-")])
+    except Exception:  # noqa: BLE001 - Hydra reports what does not parse
+        return []
+    for o in parsed:
+        if o.key_or_group == key:
+            return (list(o.sweep_string_iterator()) if o.is_sweep_override()
+                    else [str(o.value())])
+    return []
+
+
+def cluster_overrides(args: list[str]) -> list[str]:
+    """Overrides the submitit launchers need from the whole sweep, which Hydra composes
+    the launcher without: the time limit of the largest swept ``budget.time_s``, and
+    arrays of at most :data:`ARRAY_LIMIT` runs (SLURM)."""
+    import os
+
+    launcher = _launcher(args)
+    if launcher not in ("slurm", "local") or not {"-m", "--multirun"} & set(args):
+        return []
+    out = []
+    given = {a.split("=", 1)[0].lstrip("+") for a in args}
+    times = _swept_values(args, "budget.time_s")
+    if len(times) > 1 and "hydra.launcher.timeout_min" not in given:
+        try:
+            out.append(f"hydra.launcher.timeout_min={max(timeout_min(float(t)) for t in times)}")
+        except ValueError:
+            pass  # a value that is not a number: the run's own checks name it
+    if launcher == "slurm" and "hydra.sweeper.max_batch_size" not in given:
+        out.append(f"hydra.sweeper.max_batch_size="
+                   f"{int(os.environ.get('SFX_ARRAY_LIMIT', ARRAY_LIMIT))}")
+    return out
+
+
+def check_partition(args: list[str]) -> InvalidConfig | None:
+    """A SLURM partition that ``sinfo`` does not list, as an error naming the valid ones
+    (None if it is listed, none is set, or there is no ``sinfo`` to ask)."""
+    import os
+    import shutil
+    import subprocess
+
+    if _launcher(args) != "slurm":
+        return None
+    given = [a.split("=", 1)[1] for a in args if a.startswith("hydra.launcher.partition=")]
+    partition = given[-1] if given else os.environ.get("SFX_PARTITION")
+    sinfo = shutil.which("sinfo")
+    if not partition or partition == "null" or sinfo is None:
+        return None
+    try:
+        out = subprocess.run([sinfo, "-h", "-o", "%R"], capture_output=True, text=True,
+                             timeout=30, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    valid = sorted({line.strip().rstrip("*") for line in out.splitlines() if line.strip()})
+    if valid and partition not in valid:
+        field = "hydra.launcher.partition" if given else "SFX_PARTITION"
+        return InvalidConfig(field, partition, f"a partition of this cluster: {', '.join(valid)}")
+    return None
+
+
 def overrides_of(args: list[str]) -> list[str]:
     """The config overrides of a command line: Hydra's flags and their values left out."""
     out, skip = [], False
@@ -309,10 +453,17 @@ def cli(argv: list[str] | None = None, prog: str = "sfx run") -> None:
         return
     if not any(a.split("=")[0] in (*_OTHER_CONFIG, "-sc", "--shell-completion",
                                    "--hydra-help", "--info", "-i") for a in args):
-        err = unknown_key(overrides_of(args))
+        err = unknown_key(overrides_of(args)) or check_partition(args)
         if err is not None:
             sys.stderr.write(f"error: {err}\n")
             sys.exit(2)
+    extra = cluster_overrides(args)
+    if extra:
+        log.info("for the cluster launcher: %s", " ".join(extra))
+        # beside the other overrides: argparse takes the positionals as one group
+        i = next((k for k, a in enumerate(args) if "=" in a and not a.startswith("-")),
+                 len(args))
+        args = [*args[:i], *extra, *args[i:]]
     sys.argv = [sys.argv[0], *args]
     main()
 

@@ -81,6 +81,43 @@ def _drop_column(scenario: str, column: str) -> Edit:
     return edit
 
 
+def _frame_column(scenario: str, value: object) -> Edit:
+    def edit(d: Path) -> None:
+        t = pd.read_csv(d / f"{scenario}.csv", keep_default_na=False)
+        t["frame"] = t["frame"].astype(object)
+        t.loc[0, "frame"] = value
+        t.to_csv(d / f"{scenario}.csv", index=False)
+    return edit
+
+
+def _duplicate_first_row(scenario: str) -> Edit:
+    def edit(d: Path) -> None:
+        t = pd.read_csv(d / f"{scenario}.csv", keep_default_na=False)
+        pd.concat([t.iloc[:1], t]).to_csv(d / f"{scenario}.csv", index=False)
+    return edit
+
+
+def _drop_obstacle_row(scenario: str) -> Edit:
+    def edit(d: Path) -> None:
+        t = pd.read_csv(d / f"{scenario}.csv", keep_default_na=False)
+        obstacle = t[(t.frame == 0) & ~t.body.isin(["object", "param"])].index[0]
+        t.drop(index=obstacle).to_csv(d / f"{scenario}.csv", index=False)
+    return edit
+
+
+def _truncate_note(scenario: str) -> Edit:
+    def edit(d: Path) -> None:
+        p = d / f"{scenario}.json"
+        p.write_text(p.read_text()[:40])
+    return edit
+
+
+def _write_note(scenario: str, text: str) -> Edit:
+    def edit(d: Path) -> None:
+        (d / f"{scenario}.json").write_text(text)
+    return edit
+
+
 def _perturbation_file(change: Callable[[pd.DataFrame], pd.DataFrame]) -> Edit:
     from sfx.studies.physical import DEFAULT_FILE
 
@@ -157,6 +194,10 @@ CASES: tuple[Case, ...] = (
          InvalidConfig, ("estimator.e_max", "-1.0", "a positive energy in J, or null")),
     Case("too few grid cells", ("estimator=grid", "estimator.cells=0"), InvalidConfig,
          ("estimator.cells", "0", "an integer >= 4")),
+    Case("grid of 2000 cells on a 1 s budget (~30 s, cannot stop early)", ("estimator=grid",
+         "estimator.cells=2000", "budget.time_s=1"), InvalidConfig,
+         ("estimator.cells", "2000", "at most 1171 cells per axis", "limit: 11 s",
+          "cannot stop early")),
     Case("refine fraction above 1", ("estimator.refine=2",), InvalidConfig,
          ("estimator.refine", "2.0", "[0, 1)")),
     Case("negative gamma", ("estimator.gamma=-1",), InvalidConfig,
@@ -170,6 +211,13 @@ CASES: tuple[Case, ...] = (
          ("frame", "'Z'", "a label of scenario hook: A, B, C")),
     Case("unknown band size", (S + "band", "frame=n12"), InvalidConfig,
          ("frame", "'n12'", "n3, n4, n5, n6, n7, n8, n9")),
+    Case("fractional frame index", (S + "hook", "frame=1.5"), InvalidConfig,
+         ("frame", "1.5", "(one frame, an integer)")),
+    Case("list of frames", (S + "hook", "frame=[1,2]"), InvalidConfig,
+         ("frame", "[1, 2]", "(one frame, an integer)")),
+    Case("band of 100000 points (74.5 GiB of pairwise arrays)", (S + "band",
+         "scenario.n_points=[100000]"), InvalidConfig,
+         ("scenario.n_points", "[100000]", "each >= 3 and <= 1000", "3 n_b DoF")),
     Case("frame of a one-frame scenario", (S + "ellipses", "frame=3"), InvalidConfig,
          ("frame", "3", "an index 0..0")),
     Case("frame table without its value column", (S + "hook",), InvalidData,
@@ -179,6 +227,30 @@ CASES: tuple[Case, ...] = (
          ("hook.csv", "column 'value', row 2", "'abc'", "a number"),
          edit=_set_value("hook", 0, "x", "abc")),
     # ------------------------------------------------------------ start and goal
+    Case("emptied value in a frame table", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'value', row 3", "''", "a number"),
+         edit=_set_value("hook", 0, "y", "")),
+    Case("infinite value in a frame table", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'value', row 4", "inf", "a finite number"),
+         edit=_set_value("hook", 0, "z", "inf")),
+    Case("absurd value in a frame table (1e300 m)", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'value', row 2", "1e+300", "magnitude <= 1e+12"),
+         edit=_set_value("hook", 0, "x", 1e300)),
+    Case("fractional frame index in a frame table", (S + "band",), InvalidData,
+         ("band.csv", "column 'frame', row 2", "0.5", "a non-negative integer"),
+         edit=_frame_column("band", 0.5)),
+    Case("duplicated row in a frame table", (S + "hook",), InvalidData,
+         ("hook.csv", "column 'frame, body, k'", "duplicated rows"),
+         edit=_duplicate_first_row("hook")),
+    Case("obstacle pose of 6 numbers in a frame table", (S + "fish",), InvalidData,
+         ("fish.csv", "frame 0", "an obstacle pose of 7 rows"),
+         edit=_drop_obstacle_row("fish")),
+    Case("truncated frame note", (S + "hook",), InvalidData,
+         ("hook.json", "a JSON object (the note of how the frames were made"),
+         edit=_truncate_note("hook")),
+    Case("frame note that is not an object", (S + "mask",), InvalidData,
+         ("mask.json", "'params'", "a JSON object whose 'params' is an object"),
+         edit=_write_note("mask", '{"params": [1, 2]}')),
     Case("start in collision (2D)", ("scenario.ellipses=[[0.0,0.0,0.1,0.1]]",),
          StartInCollision, ("start = [0.0, 0.0]", "in collision", "collision-free")),
     Case("start in collision (mask strap in the head)", (S + "mask",), StartInCollision,
@@ -211,23 +283,23 @@ CASES: tuple[Case, ...] = (
     Case("unknown ellipse instance", ("scenario.instance=maybe",), InvalidConfig,
          ("scenario.instance", "'maybe'", "one of fixed, random, given")),
     Case("negative mass", ("scenario.mass=-1",), InvalidConfig,
-         ("scenario.mass", "-1.0", "a positive number")),
+         ("scenario.mass", "-1.0", "a finite number >= 0", "kg")),
     Case("negative certificate step", ("scenario.resolution=-0.01",), InvalidConfig,
-         ("scenario.resolution", "-0.01", "null or a positive")),
+         ("scenario.resolution", "-0.01", ">= 1e-06", "Certificate step, m")),
     # ------------------------------------------------------------ geometry: hook
     Case("negative tube radius (hook)", (S + "hook", "scenario.tube_radius=-0.01"),
-         InvalidConfig, ("scenario.tube_radius", "-0.01", "a positive number")),
+         InvalidConfig, ("scenario.tube_radius", "-0.01", "a finite number >= 0", "tube_radius: m")),
     Case("ring of 3 capsules (hook)", (S + "hook", "scenario.n_segments=3"), InvalidConfig,
          ("scenario.n_segments", "3", "an integer >= 6")),
     Case("negative motion-checking step (hook)", (S + "hook", "scenario.resolution=-1"),
-         InvalidConfig, ("scenario.resolution", "-1.0", "null or a positive")),
+         InvalidConfig, ("scenario.resolution", "-1.0", ">= 1e-06", "motion-checking step, m")),
     # ------------------------------------------------------------ geometry: band
     Case("empty list of band sizes", (S + "band", "scenario.n_points=[]"), InvalidConfig,
          ("scenario.n_points", "[]", "a non-empty list of integers >= 3")),
     Case("band of 2 points (n_b < 3)", (S + "band", "scenario.n_points=[2,4]"),
-         InvalidConfig, ("scenario.n_points", "[2, 4]", "integers >= 3")),
+         InvalidConfig, ("scenario.n_points", "[2, 4]", "each >= 3 and <= 1000")),
     Case("negative frustum radius", (S + "band", "scenario.base_radius=-0.1"),
-         InvalidConfig, ("scenario.base_radius", "-0.1", "a positive number of metres")),
+         InvalidConfig, ("scenario.base_radius", "-0.1", "a finite number >= 0", "(m)")),
     Case("negative band stiffness", (S + "band", "scenario.stiffness=-2"), InvalidConfig,
          ("scenario.stiffness", "-2.0", "a positive number or null")),
     # ------------------------------------------------------------ geometry: mask
@@ -242,7 +314,7 @@ CASES: tuple[Case, ...] = (
     Case("no joint limits (fish)", (S + "fish", "scenario.limits=[]"), InvalidConfig,
          ("scenario.limits", "[]", "positive numbers")),
     Case("negative link radius (fish)", (S + "fish", "scenario.link_radius=-0.01"),
-         InvalidConfig, ("scenario.link_radius", "-0.01", "positive numbers")),
+         InvalidConfig, ("scenario.link_radius", "-0.01", "a finite number >= 0", "m, kg")),
     Case("table size of 2 numbers (fish)", (S + "fish", "scenario.table_size=[0.6,0.6]"),
          InvalidConfig, ("scenario.table_size", "[0.6, 0.6]", "3 lengths > 0")),
     # ------------------------------------------------------------ geometry: bowl and tori
@@ -255,7 +327,7 @@ CASES: tuple[Case, ...] = (
     Case("unknown frame set", (S + "bowl", "scenario.frame_set=resting"), InvalidConfig,
          ("scenario.frame_set", "'resting'", "one of ['start', 'settled']")),
     Case("negative clearance", (S + "bowl", "scenario.clearance=-1e-05"), InvalidConfig,
-         ("scenario.clearance", "-1e-05", "a positive number")),
+         ("scenario.clearance", "-1e-05", "a finite number >= 0", "m, the gap")),
     Case("start pose in collision after the lift (max_lift 0.1 mm)",
          (S + "bowl", "scenario.max_lift=0.0001", "scenario.bowls=[S]",
           "scenario.objects=[banana]"), InvalidConfig,
@@ -295,7 +367,7 @@ CASES: tuple[Case, ...] = (
     Case("a bag on point 9 of 6 (rope)", (S + "rope", "scenario.bag_points=[2,9]"),
          InvalidConfig, ("scenario.bag_points", "[2, 9]", "distinct point indices in 0..5")),
     Case("negative bag mass (rope)", (S + "rope", "scenario.bag_mass=-0.45"), InvalidConfig,
-         ("scenario.bag_mass", "-0.45", "a mass >= 0 in kg")),
+         ("scenario.bag_mass", "-0.45", "a finite number >= 0", "kg")),
     # ------------------------------------------------------------ perturbation trials
     Case("negative speed limit (perturbation)", (), InvalidConfig,
          ("joint_speed_limit[0]", "-0.5", "a speed in (0, 2.175] rad/s"),
@@ -318,6 +390,67 @@ CASES: tuple[Case, ...] = (
     Case("unknown object in the perturbation file", (), InvalidData,
          ("column 'object', row 2", "'spoon'", "one of ball, glue, banana, tape"),
          edit=_perturbation_file(_rename_first("object", "spoon")), load=_load_levels),
+    # ------------------------------------------------------------ schema-derived checks
+    Case("NaN friction (hook)", (S + "hook", "scenario.friction=nan"), InvalidConfig,
+         ("scenario.friction", "nan", "a finite number >= 0", "Coulomb coefficient")),
+    Case("NaN drop height (hook)", (S + "hook", "scenario.drop_height=nan"), InvalidConfig,
+         ("scenario.drop_height", "nan", "a finite number >= 0", ", m")),
+    Case("infinite simulation step (fish)", (S + "fish", "scenario.sim_dt=inf"),
+         InvalidConfig, ("scenario.sim_dt", "inf", "a finite number >= 0")),
+    Case("NaN in a key-frame list (fish)", (S + "fish",
+         "scenario.hand_keys=[[0.0,nan,0.0,0.0]]"), InvalidConfig,
+         ("scenario.hand_keys", "nan", "finite numbers only")),
+    Case("negative drop tilt stays allowed, NaN does not (bowl)",
+         (S + "bowl", "scenario.drop_tilt_deg=nan"), InvalidConfig,
+         ("scenario.drop_tilt_deg", "nan", "deg")),
+    Case("negative roadmap batch (roadmap)", ("estimator=roadmap",
+         "estimator.samples_per_batch=-1"), InvalidConfig,
+         ("estimator.samples_per_batch", "-1", "an integer >= 1 and <= 1000000")),
+    Case("roadmap batch of 1e8 samples (26 GiB)", ("estimator=roadmap",
+         "estimator.samples_per_batch=100000000"), InvalidConfig,
+         ("estimator.samples_per_batch", "100000000", "<= 1000000", "26 GiB")),
+    Case("NaN time per RRT search (binary)", ("estimator=binary",
+         "estimator.iteration_time_s=nan"), InvalidConfig,
+         ("estimator.iteration_time_s", "nan", "a finite number >= 0")),
+    Case("NaN BIT* rewire factor", ("planner.rewire_factor=nan",), InvalidConfig,
+         ("planner.rewire_factor", "nan", "finite")),
+    # ------------------------------------------------------------ overflow
+    Case("mass of 1e308 kg (m g overflows)", ("scenario.mass=1e308",), InvalidConfig,
+         ("scenario.mass", "1e+308", "<= 1e+12", "kg")),
+    Case("gravity of 1e300 (hook)", (S + "hook", "scenario.g=1e300"), InvalidConfig,
+         ("scenario.g", "1e+300", "<= 1e+12", "m/s^2")),
+    Case("gamma of 1e308 (the hybrid cost overflows)", ("estimator.gamma=1e308",),
+         InvalidConfig, ("estimator.gamma", "1e+308", "<= 1e+12", "hybrid cost")),
+    Case("band stiffness of 1e300", (S + "band", "scenario.stiffness=1e300"), InvalidConfig,
+         ("scenario.stiffness", "1e+300", "magnitude <= 1e+12", "N/m")),
+    Case("motion-checking step of 1e-12 m (hook)", (S + "hook", "scenario.resolution=1e-12"),
+         InvalidConfig, ("scenario.resolution", "1e-12", ">= 1e-06", "motion-checking step")),
+    # ------------------------------------------------------------ seeds
+    Case("negative seed", ("seed=-1",), InvalidConfig,
+         ("seed", "-1", "an integer in [0, 2147483646]")),
+    Case("seed above OMPL's range", ("seed=2147483647",), InvalidConfig,
+         ("seed", "2147483647", "larger seeds repeat smaller ones")),
+    Case("seed of 20 digits", ("seed=99999999999999999999",), InvalidConfig,
+         ("seed", "99999999999999999999", "an integer in [0, 2147483646]")),
+    Case("negative instance seed (ellipses)", ("scenario.instance_seed=-3",), InvalidConfig,
+         ("scenario.instance_seed", "-3", "an integer >= 0 and <= 2147483646")),
+    Case("duplicated row in the perturbation file", (), InvalidData,
+         ("levels.csv", "column 'object, tool', row [2, 18]", "object=ball, tool=bowl_S",
+          "duplicated rows (identical)"),
+         edit=_perturbation_file(lambda d: pd.concat([d, d.iloc[:1]], ignore_index=True)),
+         load=_load_levels),
+    Case("two conflicting rows for one object and tool", (), InvalidData,
+         ("levels.csv", "row [2, 18]", "object=ball, tool=bowl_S",
+          "conflicting rows (different values)"),
+         edit=_perturbation_file(lambda d: pd.concat(
+             [d, d.iloc[:1].assign(perturbation_level_mean=0.9)], ignore_index=True)),
+         load=_load_levels),
+    Case("one trial recorded twice (per-trial file)", (), InvalidData,
+         ("levels.csv", "column 'object, tool, trial'", "trial=1", "conflicting rows"),
+         edit=_perturbation_file(lambda d: pd.DataFrame({
+             "object": ["ball"] * 3, "tool": ["bowl_S"] * 3, "trial": [1, 1, 2],
+             "perturbation_level": [0.4, 0.5, 0.45]})),
+         load=_load_levels),
     # ------------------------------------------------------------ planner settings
     Case("negative BIT* batch size", ("planner.samples_per_batch=-5",), InvalidConfig,
          ("planner.samples_per_batch", "-5", "positive")),
@@ -475,8 +608,213 @@ bounds, a goal not below every obstacle) are in `tests/test_errors.py`.
 """
 
 
+# ----------------------------------------------------------------------------- faults
+
+
+def _grid(store: Path, cells: int = 60) -> list[str]:
+    return ["estimator=grid", f"estimator.cells={cells}", f"store={store}"]
+
+
+def _fault_truncated_entry(tmp: Path) -> tuple[str, str]:
+    first = run(compose(_grid(tmp / "s")))
+    entry = next((tmp / "s").glob("*/*.json"))
+    entry.write_text(entry.read_text()[:200])
+    again = run(compose(_grid(tmp / "s")))
+    kept = sorted(p.relative_to(tmp / "s").parts[:2] for p in (tmp / "s").rglob(".quarantine/*/*"))
+    assert again.escape_energy == first.escape_energy
+    return "recovered", (f"set aside in `<store>/{'/'.join(kept[0])}/` with a warning and "
+                         f"recomputed: escape_energy {again.escape_energy:.6g} J again")
+
+
+def _fault_other_schema(tmp: Path) -> tuple[str, str]:
+    run(compose(_grid(tmp / "s")))
+    entry = next((tmp / "s").glob("*/*.json"))
+    entry.write_text('{"version": 1, "rows": []}')
+    from sfx.store import read_entry
+
+    try:
+        read_entry(entry)
+    except InvalidData as err:
+        why = str(err).replace(str(tmp), "<tmp>")
+    again = run(compose(_grid(tmp / "s")))
+    return "recovered", f"{why}; set aside and recomputed ({again.escape_energy:.6g} J)"
+
+
+def _fault_export_bad_entries(tmp: Path) -> tuple[str, str]:
+    import json as _json
+
+    from sfx.export import to_table
+
+    store = tmp / "s"
+    for cells in (40, 50, 60):
+        run(compose(_grid(store, cells)))
+    entries = sorted(store.glob("*/*.json"))
+    entries[0].write_text(entries[0].read_text()[:100])
+    d = _json.loads(entries[1].read_text())
+    d["seed"] = 2**64
+    entries[1].write_text(_json.dumps(d))
+    skipped: list = []
+    df = to_table(store, skipped=skipped)
+    return "correct answer", (f"{len(df)} row exported, {len(skipped)} bad entries skipped and "
+                              "counted on stderr (`skipped 2 bad store entries (not "
+                              "exported)`), exit status 0; the store is not changed")
+
+
+def _fault_store_is_a_file(tmp: Path) -> tuple[str, str]:
+    (tmp / "file").write_text("x")
+    try:
+        run(compose(["budget.time_s=30", f"store={tmp / 'file'}"]))
+    except InvalidConfig as err:
+        return "refused before planning", str(err).replace(str(tmp), "<tmp>")
+    raise AssertionError("accepted")
+
+
+def _fault_export_into_folder(tmp: Path) -> tuple[str, str]:
+    from sfx.export import export_table
+
+    run(compose(_grid(tmp / "s")))
+    (tmp / "out.csv").mkdir()
+    try:
+        export_table(tmp / "s", tmp / "out.csv")
+    except InvalidConfig as err:
+        assert not list(tmp.glob(".*tmp"))
+        return "refused, no temporary left", str(err).replace(str(tmp), "<tmp>")
+    raise AssertionError("accepted")
+
+
+def _fault_grid_memory(tmp: Path) -> tuple[str, str]:
+    from sfx.estimators.grid import check_resources
+
+    try:
+        check_resources(2, 100_000, None, memory=16 * 2**30)
+    except InvalidConfig as err:
+        return "refused before allocating", f"{err} (on a machine with 16 GiB available)"
+    raise AssertionError("accepted")
+
+
+def _fault_two_values_one_key(tmp: Path) -> tuple[str, str]:
+    import logging
+    from dataclasses import replace as _replace
+
+    from sfx.store import ResultStore
+
+    r = run(compose(_grid(tmp / "s")))
+    seen: list[str] = []
+
+    class Grab(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            seen.append(record.getMessage())
+
+    h = Grab()
+    logging.getLogger("sfx.store").addHandler(h)
+    try:
+        ResultStore(tmp / "s").put(_replace(r, escape_energy=1.0, wall_time_s=9.0))
+    finally:
+        logging.getLogger("sfx.store").removeHandler(h)
+    text = seen[0].replace(str(tmp), "<tmp>")
+    return "explicit (warning)", re.sub(r"wall \d+\.\d+ s", "wall <t> s", text)
+
+
+def _fault_starved(tmp: Path) -> tuple[str, str]:
+    import math as _math
+    from dataclasses import replace as _replace
+
+    from sfx.store import ResultStore
+
+    cfg = compose(["budget.iterations=2000", "budget.time_s=20", f"store={tmp / 's'}"])
+    good = run(cfg)
+    ResultStore(tmp / "s").put(_replace(good, escape_energy=_math.inf, certified=False,
+                                        iterations=2, path=None))
+    again = run(cfg)
+    return "recovered", (f"a stored 'no certified path' after 2 iterations is not reused: "
+                         f"recomputed, {again.escape_energy:.6g} J (certified)")
+
+
+def _fault_swept_budget(tmp: Path) -> tuple[str, str]:
+    from sfx.run import cluster_overrides
+
+    extra = cluster_overrides(["-m", "hydra/launcher=slurm", "budget.time_s=400,900",
+                               "frame=range(44)", "seed=range(30)"])
+    return "correct answer", f"the CLI adds `{' '.join(extra)}` (the largest budget's limit; " \
+        "arrays of at most 1000 tasks)"
+
+
+def _fault_dotted_host(tmp: Path) -> tuple[str, str]:
+    import subprocess as _sp
+
+    import sfx.store as store_mod
+
+    p = _sp.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    d = tmp / "hook"
+    d.mkdir()
+    old = store_mod._HOST, store_mod._HOST_TAG
+    store_mod._HOST, store_mod._HOST_TAG = "node01.cluster.local", "node01_cluster_local"
+    try:
+        for tag in ("node01_cluster_local", "node01.cluster.local"):
+            (d / f".{'a' * 20}.json.{tag}.{p.pid}.abc123.tmp").write_text("x")
+        n = store_mod.remove_stale_temporaries(tmp)
+    finally:
+        store_mod._HOST, store_mod._HOST_TAG = old
+    return "recovered", (f"{n} temporaries of a dead writer on node01.cluster.local removed "
+                         "(new dotless and older dotted names)")
+
+
+def _fault_file_mode(tmp: Path) -> tuple[str, str]:
+    import os as _os
+
+    from sfx.store import write_atomic
+
+    mask = _os.umask(0o022)
+    _os.umask(mask)
+    write_atomic(tmp / "x" / "entry.json", "{}")
+    mode = (tmp / "x" / "entry.json").stat().st_mode & 0o777
+    assert mode == 0o666 & ~mask
+    return "correct answer", ("store files are written with the mode of a normal open (0666 "
+                              "less the umask: 0644 under umask 0022), not mkstemp's 0600")
+
+
+FAULTS: tuple[tuple[str, str, Callable[[Path], tuple[str, str]]], ...] = (
+    ("4 resources", "grid of 100000 cells per axis", _fault_grid_memory),
+    ("5 files", "truncated store entry, same command rerun", _fault_truncated_entry),
+    ("5 files", "store entry of another schema", _fault_other_schema),
+    ("5 files", "export of a store with a truncated entry and a 20-digit seed",
+     _fault_export_bad_entries),
+    ("6 writes", "store= naming a regular file (30 s budget)", _fault_store_is_a_file),
+    ("6 writes", "sfx.export --out naming an existing folder", _fault_export_into_folder),
+    ("8 bookkeeping", "two different values written for one key", _fault_two_values_one_key),
+    ("8 bookkeeping", "a budget-starved stored result", _fault_starved),
+    ("9 SLURM", "a sweep of budget.time_s=400,900 over 1320 runs", _fault_swept_budget),
+    ("9 SLURM", "stale temporaries of host node01.cluster.local", _fault_dotted_host),
+    ("9 SLURM", "store files of a group-shared store", _fault_file_mode),
+)
+"""Faults outside a config's values (issue 18): what sfx does, measured when the doc is
+generated (``tests/test_faults.py`` and ``tests/test_cluster_faults.py`` test more)."""
+
+
+def fault_rows(tmp: Path) -> list[str]:
+    rows = []
+    for i, (klass, tried, action) in enumerate(FAULTS):
+        d = tmp / f"fault{i}"
+        d.mkdir()
+        kind, text = action(d)
+        rows.append(f"| {klass} | {_cell(tried)} | {kind} | {_cell(text)} |")
+    return rows
+
+
+FAULTS_HEADER = """
+## Faults
+
+Files, writes, resources and the cluster path (each tried in its own folder):
+
+| class | fault | outcome | what sfx says or does |
+|---|---|---|---|
+"""
+
+
 def render_doc(tmp: Path) -> str:
-    return HEADER + "\n".join(doc_rows(tmp)) + "\n" + FOOTER
+    return (HEADER + "\n".join(doc_rows(tmp)) + "\n" + FOOTER + FAULTS_HEADER
+            + "\n".join(fault_rows(tmp)) + "\n")
 
 
 @cache

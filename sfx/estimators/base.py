@@ -170,7 +170,8 @@ def register(name: str, config: type | None = None) -> Callable[[EstimatorFn], E
 
 def configured(cls: type[C], config: C | None, overrides: dict[str, Any]) -> C:
     """``config`` (default: ``cls()``) with ``overrides`` applied; an unknown key is a
-    TypeError naming the valid ones."""
+    TypeError naming the valid ones; every numeric field is checked
+    (:func:`sfx.validate.check_schema`)."""
     cfg = config if config is not None else cls()
     if overrides:
         valid = {f.name for f in fields(cls)} - {"name"}  # type: ignore[arg-type]
@@ -179,6 +180,9 @@ def configured(cls: type[C], config: C | None, overrides: dict[str, Any]) -> C:
             raise TypeError(f"{cls.__name__}: unknown setting(s) {bad}; valid are "
                             f"{sorted(valid)}")
         cfg = replace(cfg, **overrides)  # type: ignore[type-var]
+    from sfx.validate import check_schema
+
+    check_schema(cfg, "estimator")  # the schema-derived checks, for API callers too
     return cfg
 
 

@@ -31,7 +31,21 @@ from sfx.planning import Counters
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
 
-__all__ = ["GridEstimator", "grid", "lower_bound", "upper_bound"]
+__all__ = ["GridEstimator", "available_memory", "check_resources", "grid", "lower_bound",
+           "resources", "upper_bound"]
+
+BYTES_PER_CELL_FACTOR = 1.6
+"""Peak memory per cell is ~ 8 d (3 + 2^d) + 8 2^d + 64 bytes (points, cell boxes, their
+corners and energies, labels) times this factor (numpy temporaries); measured: 310-330 B
+per cell in 2D at 800 and 1600 cells, the formula gives 333."""
+
+SECONDS_PER_CELL_EDGE = 2e-6
+"""Wall time per cell and neighbour direction ((3^d - 1) / 2 of them): 6-7.5 us per cell
+measured in 2D (4 directions) at 800 and 1600 cells on the 2-core development machine."""
+
+TIME_SLACK = 4.0
+"""The grid solver cannot stop at its budget: it is refused when its predicted time exceeds
+this many times ``budget.time_s`` (and the budget plus 10 s)."""
 
 
 @dataclass
@@ -59,6 +73,59 @@ def _require_grid_problem(problem: EscapeProblem) -> None:
             "estimator", "grid",
             "the grid solver needs a world with exact segment and box tests (analytic worlds)",
         )
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new allocation (``MemAvailable`` of
+    ``/proc/meminfo``; else the physical memory)."""
+    import os
+
+    try:
+        with open("/proc/meminfo") as f:  # noqa: PTH123 - a pseudo-file, read once
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+
+
+def resources(d: int, cells: int) -> tuple[float, float]:
+    """Predicted peak memory (bytes) and wall time (s) of a ``cells``^d grid solve."""
+    n = float(cells + 1) ** d
+    per_cell = (8 * d * (3 + 2**d) + 8 * 2**d + 64) * BYTES_PER_CELL_FACTOR
+    return n * per_cell, n * (3**d - 1) / 2 * SECONDS_PER_CELL_EDGE
+
+
+def check_resources(d: int, cells: int, budget: Budget | None,
+                    memory: int | None = None) -> None:
+    """Refuse ``cells`` when the solve cannot fit in ``memory`` (default: what is
+    available) or would take far longer than ``budget.time_s``, before allocating."""
+    memory = available_memory() if memory is None else memory
+    need, secs = resources(d, cells)
+    limit_s = None if budget is None else max(TIME_SLACK * budget.time_s, budget.time_s + 10.0)
+
+    def fits(c: int) -> bool:
+        m, t = resources(d, c)
+        return m <= 0.8 * memory and (limit_s is None or t <= limit_s)
+
+    if fits(cells):
+        return
+    lo, hi = 4, cells
+    while lo < hi:  # the largest number of cells that fits
+        mid = (lo + hi + 1) // 2
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid - 1)
+    gib = 2.0**30
+    why = []
+    if need > 0.8 * memory:
+        why.append(f"~{need / gib:.3g} GiB of memory (limit: 80 % of the {memory / gib:.3g} "
+                   "GiB available)")
+    if limit_s is not None and secs > limit_s:
+        why.append(f"~{secs:.3g} s (limit: {limit_s:.3g} s, {TIME_SLACK:g} x budget.time_s = "
+                   f"{budget.time_s:g} s; the grid solver cannot stop early)")
+    raise InvalidConfig("estimator.cells", cells,
+                        f"at most {lo} cells per axis here: {cells}^{d} cells need "
+                        + " and ".join(why))
 
 
 def _neighbour_offsets(d: int) -> list[tuple[int, ...]]:
@@ -204,6 +271,7 @@ def grid(
     _require_grid_problem(problem)
     if not (isinstance(cells, int) and cells >= 4):
         raise InvalidConfig("estimator.cells", cells, "an integer >= 4")
+    check_resources(problem.model.dim, cells, budget)
     t0 = time.perf_counter()
     path, cost, n_tests = upper_bound(problem, cells)
     lb = lower_bound(problem, cells)

@@ -23,6 +23,7 @@ from sfx.errors import InvalidConfig
 from sfx.estimators.base import Budget, configured, register
 from sfx.problem import EscapeProblem
 from sfx.result import EscapeResult
+from sfx.validate import ranged
 
 __all__ = ["RoadmapEstimator", "roadmap"]
 
@@ -35,9 +36,10 @@ class RoadmapEstimator:
     ----------
     samples_per_batch : samples drawn per batch (each batch ends with a Kruskal pass,
         whose cost grows with the roadmap: a batch draws at least a quarter as many
-        samples as the roadmap has nodes).
+        samples as the roadmap has nodes); 1..1e6 (a batch's arrays hold ~8 (k_max + d)
+        bytes per sample: 1e8 samples asked for 26 GiB).
     k_factor : neighbours per node in units of PRM*'s k = e (1 + 1/d) log n.
-    k_max : at most this many neighbours per node.
+    k_max : at most this many neighbours per node (1..4096).
     neighbour_slack : approximation factor of the k-nearest search (1: exact; s > 1:
         every neighbour found is at most s times as far as the true k-th nearest).
     local_fraction : fraction of the samples drawn about the current best path (before
@@ -46,7 +48,7 @@ class RoadmapEstimator:
         null: the motion-checking resolution and a quarter of the bounds' position
         extent.
     goal_samples : goal states drawn (the model's goal sampler) before the first batch;
-        one more per batch up to four times as many.
+        one more per batch up to four times as many (0..1e6).
     dense_edges : check accepted edges at the certificate's resolution too (every
         forest edge then passes the certificate, at 8 times the checks; off: a path that
         fails the certificate loses its failing edge and the pass runs again).
@@ -61,16 +63,16 @@ class RoadmapEstimator:
     """
 
     name: str = "roadmap"
-    samples_per_batch: int = 100
+    samples_per_batch: int = ranged(100, low=1, high=1_000_000)
     k_factor: float = 1.0
-    k_max: int = 64
+    k_max: int = ranged(64, low=1, high=4096)
     neighbour_slack: float = 2.0
     local_fraction: float = 0.5
     sigma_min: float | None = None
     """Smallest local step (m); null: the motion-checking resolution."""
     sigma_max: float | None = None
     """Largest local step (m); null: a quarter of the mean position extent."""
-    goal_samples: int = 16
+    goal_samples: int = ranged(16, low=0, high=1_000_000)
     dense_edges: bool = False
     seed_path: bool = False
     refine: float = 0.0

@@ -89,8 +89,10 @@ def spec_of(cfg: Any) -> ScenarioSpec:
 def frames_of(cfg: Any, frames_dir: str | Path | None = None) -> FrameSet:
     """The frame sequence of the scenario config ``cfg`` (made and stored if missing)."""
     from sfx.frames import load_or_make
+    from sfx.validate import check_schema
 
     spec = spec_of(cfg)
+    check_schema(cfg, "scenario")
     if not spec.stored:
         return spec.make_frames(cfg)
     return load_or_make(spec.name, spec.frame_params(cfg), lambda: spec.make_frames(cfg),
@@ -110,7 +112,10 @@ def load_scene(cfg: Any, frame: int | str = 0, frames_dir: str | Path | None = N
                frames: FrameSet | None = None) -> Scene:
     """The :class:`Scene` of ``cfg`` at ``frame`` (index or label); ``frames``: the
     scenario's frame table if already read."""
+    from sfx.validate import check_schema
+
     spec = spec_of(cfg)
+    check_schema(cfg, "scenario")
     fs = frames if frames is not None else frames_of(cfg, frames_dir)
     return spec.build(cfg, fs[fs.index_of(frame)])
 

@@ -36,7 +36,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
 
@@ -56,6 +56,7 @@ from sfx.scenarios.base import (
     collision_of,
     problem_field,
 )
+from sfx.validate import ranged
 
 if TYPE_CHECKING:
     from sfx.collision.world import CollisionWorld
@@ -85,7 +86,9 @@ class BandScenario(ScenarioConfig):
     """
 
     name: str = "band"
-    n_points: list[int] = field(default_factory=lambda: [3, 4, 5, 6, 7, 8, 9])
+    n_points: list[int] = ranged(default_factory=lambda: [3, 4, 5, 6, 7, 8, 9], low=3,
+                                 high=1000)
+    """Band sizes n_b (3..1000 points: 3 n_b DoF; pairwise arrays of n_b^2 grow past memory)."""
     base_radius: float = problem_field(0.199)
     top_radius: float = problem_field(0.2717)
     height: float = problem_field(0.406)

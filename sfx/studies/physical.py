@@ -64,6 +64,7 @@ def load_perturbation_levels(path: str | Path = DEFAULT_FILE) -> pd.DataFrame:
             i = int(np.flatnonzero(bad)[0])
             raise InvalidData(str(path), col, i + 2, df[col].iloc[i], "a finite number")
         df[col] = vals
+    _refuse_duplicates(df, path, ["object", "tool", "trial"] if per_trial else ["object", "tool"])
     if per_trial:
         g = df.groupby(["object", "tool"], sort=False)["perturbation_level"]
         df = g.agg(n_trials="count", perturbation_level_mean="mean",
@@ -71,13 +72,42 @@ def load_perturbation_levels(path: str | Path = DEFAULT_FILE) -> pd.DataFrame:
     return df
 
 
+def _refuse_duplicates(df: pd.DataFrame, path: Path, key: list[str]) -> None:
+    """Two rows for one (object, tool[, trial]): identical (a duplicate) or different (a
+    conflict); either would change the correlations silently."""
+    dup = df.duplicated(key, keep=False)
+    if not dup.any():
+        return
+    first = df[dup].iloc[0]
+    same = df[dup & (df[key] == first[key]).all(axis=1)]
+    rows = [int(i) + 2 for i in same.index]
+    kind = ("duplicated rows (identical)" if len(same.drop_duplicates()) == 1
+            else "conflicting rows (different values)")
+    what = ", ".join(f"{k}={first[k]}" for k in key)
+    raise InvalidData(str(path), ", ".join(key), rows, what,
+                      f"one row per {', '.join(key)}; rows {rows} are {kind}")
+
+
+UNDEFINED = ("n", "pearson_r", "pearson_lo", "pearson_hi", "pearson_p", "spearman_rho",
+             "spearman_lo", "spearman_hi", "slope", "slope_se", "intercept", "intercept_se")
+
+
 def correlation(x: np.ndarray, y: np.ndarray, *, n_boot: int = 10_000, seed: int = 0,
                 level: float = 0.95) -> dict[str, float]:
-    """Pearson r (Fisher-z CI), Spearman rho (bootstrap CI) and a fitted line with errors."""
+    """Pearson r (Fisher-z CI), Spearman rho (bootstrap CI) and a fitted line with errors.
+
+    When ``x`` or ``y`` is constant the correlation is undefined: every statistic is NaN
+    and ``undefined`` says why (no error, no number made up)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     n = len(x)
     if n < 3 or len(y) != n:
         raise ValueError(f"correlation needs >= 3 paired values; got {n} and {len(y)}")
+    if np.ptp(x) == 0 or np.ptp(y) == 0:  # a constant has no correlation: say so
+        which = "x (escape energies)" if np.ptp(x) == 0 else "y (perturbation levels)"
+        out: dict = dict.fromkeys(UNDEFINED, math.nan)
+        out.update(n=n, undefined=f"every value of {which} is equal: the correlation is "
+                   "undefined")
+        return out
     r = float(stats.pearsonr(x, y).statistic)
     z = math.atanh(min(max(r, -0.999999), 0.999999))
     q = stats.norm.ppf(0.5 + level / 2)
@@ -89,7 +119,8 @@ def correlation(x: np.ndarray, y: np.ndarray, *, n_boot: int = 10_000, seed: int
     for k in idx:
         if np.ptp(x[k]) > 0 and np.ptp(y[k]) > 0:
             boots.append(stats.spearmanr(x[k], y[k]).statistic)
-    lo, hi = np.nanpercentile(boots, [50 * (1 - level), 50 * (1 + level)])
+    lo, hi = (np.nanpercentile(boots, [50 * (1 - level), 50 * (1 + level)]) if boots
+              else (math.nan, math.nan))
     fit = stats.linregress(x, y)
     return {
         "n": n, "pearson_r": r, "pearson_lo": math.tanh(z - half), "pearson_hi": math.tanh(z + half),

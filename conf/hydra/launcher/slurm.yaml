@@ -4,7 +4,8 @@
 #       frame='range(27)' seed=0,1,2,3,4 budget.time_s=300 store=/shared/sfx-results
 # Each run uses one core (OMPL planners are single-threaded). The store must be on a
 # filesystem every node sees; a relative store= is resolved against the submitting
-# directory. Sweeping budget.time_s? Set hydra.launcher.timeout_min for the largest.
+# directory. A swept budget.time_s: sfx.run sets timeout_min from the largest; more
+# than 1000 runs: consecutive arrays of 1000 (SFX_ARRAY_LIMIT). See docs/cluster.md.
 defaults:
   - submitit_slurm
   - _self_
