@@ -161,6 +161,14 @@ def _band_section(reports: Path, wall: float) -> str:
     ])
 
 
+def _finite(v: Any) -> bool:
+    """A number from a summary.json (JSON has no NaN: sfx writes it as "nan")."""
+    try:
+        return math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
 def _qual_section(reports: Path, wall: float) -> str:
     d = reports / "qualitative"
     s = json.loads((d / "summary.json").read_text())
@@ -171,9 +179,10 @@ def _qual_section(reports: Path, wall: float) -> str:
         "5-12 runs of 300 s per frame; its curves are figures only.", ""]
     for name in ("mask", "fish"):
         m = s[name]
-        err = ", ".join(f"{k} {v:+.1f} %" if v == v else f"{k} (best known 0 J: "
-                        f"{m['key_median'][k]:.3g} J)" for k, v in m["key_error_pct"].items())
-        cv = ", ".join(f"{k} {v:.1f} %" if v == v else f"{k} -"
+        err = ", ".join(f"{k} {float(v):+.1f} %" if _finite(v) else f"{k} (best known 0 J: "
+                        f"{float(m['key_median'][k]):.3g} J)"
+                        for k, v in m["key_error_pct"].items())
+        cv = ", ".join(f"{k} {float(v):.1f} %" if _finite(v) else f"{k} -"
                        for k, v in m["key_std_over_mean_pct"].items())
         lines.append(f"{name}: runs with a certified path {m['found']}/{m['runs']} (frames "
                      f"without one: {m['frames_without_path'] or 'none'}); over budget: "
