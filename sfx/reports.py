@@ -167,14 +167,15 @@ def git_commit() -> str:
 def git_state() -> tuple[str, bool | None]:
     """(short commit, whether tracked files differ from it) of the project's checkout;
     ("unknown", None) outside a git checkout. Untracked files (a result store, outputs)
-    do not count as dirty."""
+    and ``reports/`` itself (what a reproduce writes) do not count as dirty."""
     from sfx.paths import project_root
 
     root = project_root()
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
                                 capture_output=True, text=True, check=True).stdout.strip()
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no",
+                                 "--", ".", ":(exclude)reports"],
                                 cwd=root, capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return "unknown", None
