@@ -357,7 +357,7 @@ def band_curve(pf: pd.DataFrame, ax: Axes | None = None, caption: str = "",
                     color=bars.lines[0].get_color())
     if best_known is not None:
         ax.plot(best_known["n_b"], best_known["value"], "ks", ms=4, lw=0.9, ls="-",
-                label="best known (long searches, scripted roll-off)", zorder=3)
+                label="best known (data/best_known)", zorder=3)
     ref = pf.drop_duplicates("n_b")
     ax.plot(ref["n_b"], ref["reference"], "g--", label="paper's reference (an upper bound)")
     ax.set_xlabel("number of control points $n_b$")
