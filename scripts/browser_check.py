@@ -65,6 +65,7 @@ def start_lab(port: int, token: str, home: Path) -> subprocess.Popen:
            *(["--allow-root"] if hasattr(os, "geteuid") and os.geteuid() == 0 else [])]
     log = (home / "lab.log").open("w")
     proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=REPO)
+    log.close()  # the child holds its own descriptor
     deadline = time.time() + 90
     while time.time() < deadline:
         try:

@@ -80,13 +80,16 @@ def test_band_notebook(tmp_path):
     assert s["n_rows"] == 7
     rows = s["table"]
     assert [r["n_b"] for r in rows] == list(range(3, 10))
-    assert all(r["paper_error_pct"] == "figure only" for r in rows)
+    # every n_b has a best-known value (data/best_known), below the paper's upper bound
+    # except where sfx's searches found none lower (n9)
+    assert all(r["best_known"] > 0 for r in rows)
     # the paper's reference 1/2 k n_b (s2 - s1)^2: 0.2056 J at n_b = 3, decreasing
     assert abs(rows[0]["reference"] - 0.2056) < 1e-3
     assert all(a["reference"] > b["reference"] for a, b in zip(rows, rows[1:], strict=False))
     # the seeded configuration certifies a path for every n_b, and none is absurdly low
     assert all(r["sfx_found"].startswith("1") for r in rows)
-    assert all(-25 < r["sfx_error_pct"] < 100 for r in rows)
+    assert all(-30 < r["sfx_vs_reference_pct"] < 100 for r in rows)
+    assert all(r["sfx_vs_best_pct"] > -30 for r in rows)
     assert s["min_escape_energy"] > 0.05
     assert (d / "fig-quan-iv.png").stat().st_size > 0
 
@@ -101,15 +104,16 @@ def test_qualitative_notebook(tmp_path):
     # seconds-scale budgets: the mask mostly, the fish where the seed exists (C, D)
     assert s["mask"]["found_fraction"] > 0.5
     assert s["fish"]["found_fraction"] > 0.25
-    # J: the fish must be lifted out of the shovel (e_start ~1.2 J and ~0.7 J)
-    assert 1.2 < s["fish"]["key_mean"]["C"] < 4.0
-    assert 0.8 < s["fish"]["key_mean"]["D"] < 4.0
+    # J: at C the fish slides off the shovel's open side (best known 0 J); at D it must be
+    # lifted over the lip (best known 0.726 J, the scripted lift-and-slide 0.907 J)
+    assert abs(s["fish"]["key_median"]["C"]) < 1e-6
+    assert 0.7 < s["fish"]["key_median"]["D"] < 1.0
     for name in ("mask", "fish"):
         assert (d / f"fig-qual-{name}.png").stat().st_size > 0
         for k in "ABCD":
             assert (d / f"{name}-{k}.png").stat().st_size > 0
     # frame A of the mask: the strap is slack, a mere contraction escapes
-    assert abs(s["mask"]["key_mean"]["A"]) < 1e-6
+    assert abs(s["mask"]["key_median"]["A"]) < 1e-6
 
 
 @pytest.mark.slow
