@@ -307,3 +307,14 @@ def load_or_make(
     name = f"{scenario}-{params_hash(want)}" if default_exists else scenario
     FrameSet(name, fs.frames, fs.meta, fs.coords).save(d)
     return fs
+
+
+KEY_LABELS = ("A", "B", "C", "D")
+"""Labels of a frame sequence's key frames (the paper's A-D)."""
+
+
+def key_frame_indices(n_frames: int) -> dict[str, int]:
+    """Key frames of ``n_frames`` evenly spread frames: the first (A), a third and two
+    thirds of the way (B, C) and the last (D)."""
+    return dict(zip(KEY_LABELS, (0, round((n_frames - 1) / 3), round(2 * (n_frames - 1) / 3),
+                                 n_frames - 1), strict=True))

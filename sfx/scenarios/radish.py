@@ -45,7 +45,7 @@ import numpy as np
 
 from sfx.collision.base import CollisionBase
 from sfx.errors import InvalidConfig
-from sfx.frames import Frame, FrameSet
+from sfx.frames import Frame, FrameSet, key_frame_indices
 from sfx.geometry import Capsule, Pose, Shape, Sphere, quat_from_z_to
 from sfx.objects import Band
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
@@ -386,20 +386,11 @@ def make_problem(cfg: RadishScenario, x: np.ndarray, name: str = "radish",
         name=name)
 
 
-LABELS = ("A", "B", "C", "D")
-"""Key frames: the waist (A), a third and two thirds of the way (B, C), the last (D)."""
-
-
-def key_indices(n_frames: int) -> dict[str, int]:
-    return dict(zip(LABELS, (0, round((n_frames - 1) / 3), round(2 * (n_frames - 1) / 3),
-                             n_frames - 1), strict=True))
-
-
 def make_frames(cfg: RadishScenario) -> FrameSet:
     """The frames (see the module docstring), each with its start energy and the
     certified bound of its scripted escape."""
     check(cfg)
-    labels = {i: k for k, i in key_indices(cfg.n_frames).items()}
+    labels = {i: k for k, i in key_frame_indices(cfg.n_frames).items()}
     model, flow = make_model(cfg), band_flow(cfg)
     frames = []
     for i, (z, q) in enumerate(simulate(cfg)):

@@ -45,7 +45,7 @@ import numpy as np
 
 from sfx.collision.base import CollisionBase
 from sfx.errors import InvalidConfig
-from sfx.frames import Frame, FrameSet
+from sfx.frames import Frame, FrameSet, key_frame_indices
 from sfx.geometry import Capsule, Pose, Shape, Sphere, quat_from_z_to
 from sfx.objects import G
 from sfx.objects.rope import Rope
@@ -587,20 +587,11 @@ def make_problem(cfg: RopeScenario, t: float, x: np.ndarray, name: str = "rope",
         name=name)
 
 
-LABELS = ("A", "B", "C", "D")
-"""Key frames: the start (A), a third and two thirds of the way (B, C), the end (D)."""
-
-
-def key_indices(n_frames: int) -> dict[str, int]:
-    return dict(zip(LABELS, (0, round((n_frames - 1) / 3), round(2 * (n_frames - 1) / 3),
-                             n_frames - 1), strict=True))
-
-
 def make_frames(cfg: RopeScenario) -> FrameSet:
     """The frames (module docstring), each with the time, the gripper's closing, the start
     energy and the certified bounds of the scripted escapes (J)."""
     check(cfg)
-    labels = {i: k for k, i in key_indices(cfg.n_frames).items()}
+    labels = {i: k for k, i in key_frame_indices(cfg.n_frames).items()}
     model = make_model(cfg)
     frames = []
     for i, (t, q) in enumerate(simulate(cfg)):
