@@ -3,7 +3,8 @@
 # same tables on any machine of this kind and under any load; `<p>time_s` is then only the
 # safety net (generous: it must never bind). Iteration counts are sized from rates
 # measured on the 2-core machine (idle): BIT* ~30k iterations/s on the ellipses, ~800/s
-# on the hook; RRT* ~2.5k/s (ellipses), ~2.5k/s (hook); the RRT of the conservative and
+# on the hook; RRT* ~2.5k/s (ellipses), ~250/s (hook: 12000 iterations took 44-51 s at
+# frame B, the reason for 3000 there); the RRT of the conservative and
 # binary searches ~50k/s (ellipses), ~8k/s (hook).
 # Budget plan, from an empty result store: wall = runs x (budget + overhead) / 2 cores.
 # Overhead per run (measured): ~1 s (scene, dense certification); ~3 s more for seeded
@@ -38,8 +39,8 @@ hook_iterations: {bitstar: 1500, conservative: 8000, binary: 8000}   # ~2 s per 
 hook_iterations_per_search: 2000
 hook_b_time_s: 120.0    # safety net; frame B: 7 configurations x 3 runs
 hook_b_seeds: 3
-hook_b_iterations: {bitstar: 5000, rrtstar: 12000, informed_rrtstar: 12000,
-                    sorrtstar: 12000, conservative: 30000, binary: 30000}  # ~5 s per run
+hook_b_iterations: {bitstar: 5000, rrtstar: 3000, informed_rrtstar: 3000,
+                    sorrtstar: 3000, conservative: 30000, binary: 30000}  # ~4-12 s per run
 hook_b_iterations_per_search: 3000
 band_time_s: 60.0       # safety net (s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
