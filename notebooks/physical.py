@@ -174,6 +174,38 @@ write_table(points[keep], out / "fig-phys-points",
             "values; perturbation_level_*: recorded tau; sim_tau_*: simulated tau.")
 points[keep]
 
+# %% [markdown]
+# ## Why sfx's tori are (nearly) equal, and the paper's are not
+#
+# Every cut is wider than the plate: the narrowest width the plate meets, the chord between
+# the two cut faces at the tube's inner edge, is at least the plate's diagonal, so the
+# plate passes the cut in any orientation. The cut is then not the bottleneck of the
+# quasi-static escape: the ring can be lifted level until its tube clears the crest and
+# slid out over the rim with the plate passing through the cut (`level_lift_dm`: the
+# rise that costs, the same tube and the same start height for every cut). sfx's certified
+# paths peak there (the ring level, its centre of mass at the crest plus the tube radius),
+# and the quick-profile values sit just above it. The paper's values lie above sfx's
+# certified upper bounds for every torus, and further above for the narrower cuts: a
+# planner that has not found the passage yet (the plain-BIT* rows of the convergence
+# table: no path at all for the narrowest cuts) reports a higher value. Escape energy
+# measures the height of the barrier, not the width of the passage through it, so on this
+# geometry it cannot separate the tori; the recorded levels may well reflect how rarely a
+# random shake lines the cut up with the plate, which an energy does not capture.
+
+# %%
+passages = ex.tori_passages(points[points["method"] == tori_method[0]])
+passages = passages.merge(ex.path_peaks(tori_groups), on="object", how="left")
+write_table(passages, out / "tori-passages",
+            caption=f"{cap_iii}. Per torus: the cut (deg), mass, centre of mass from the "
+            "torus centre; the cut's chord at the tube's inner edge against the plate's "
+            "thickness and diagonal (mm); level_lift_dm: the rise of the level ring lifted "
+            "until its tube clears the crest (e/(m g), dm; the value of a level slide out "
+            "through the cut, not a bound); sfx's mean certified value, the paper's, how "
+            "far sfx's is below the paper's (%), the recorded tau; where sfx's paths peak: the "
+            "ring's largest tilt (deg) and its centre of mass above the level-lift height "
+            "(mm), over the runs.")
+passages
+
 # %%
 corr = ex.correlations(points, bowl_method[0], n_boot=n_boot)
 pairs = ex.pair_correlations(points, n_boot=n_boot)

@@ -6,12 +6,22 @@ flat cut faces, the gap as modelled: 44.7 / 60.4 / 89.65 / 119.3 deg; 38 / 36 / 
 29 g) lies in bowl S (:mod:`sfx.scenarios.bowl`: the measured shell with the handle)
 *encircling the handle plate*: the authors' start pose has the ring level, its centre on
 the bowl axis, the tube on the wall. It can only escape by passing the 10 x 20 mm plate
-through its cut (the narrow passage whose width should set how fast planners converge),
-then over the rim; the blocks and the gripper above the plate stop a straight lift, so
+through its cut, then over the rim; the blocks and the gripper above the plate stop a
+straight lift over the post, so
 there is no lift-out bound, and its centre of mass lies in the hole, so there is no
 centre-of-mass bound either. Its scripted escape (:func:`sfx.bowls.escapes.torus_path`:
 turned so that the gap faces the exit's opposite, tilted, slid out) is the certified
 bound that seeds the planners.
+
+Every cut is wider than the plate's diagonal (22.4 mm) where the plate meets it (the chord
+at the tube's inner edge: 24.1 / 31.8 / 44.6 / 54.6 mm), so the cut does not narrow the
+quasi-static escape: the ring can be lifted level until its tube clears the crest and slid
+out over the rim through the cut, a rise of z_crest + a - z_start that is nearly the same
+for every cut (0.255-0.257 dm; :func:`sfx.studies.experiment.bounds`, ``level_lift_dm``).
+sfx's certified paths peak there with the ring level; the lowest value measured (compiled
+roadmap, 90 s per run, 2 seeds per cut) lies within 0.1 % of that rise. The paper's values
+(0.28-0.33 dm) lie above these certified bounds: the narrower the cut, the longer a planner
+without a seed needs to find the passage (``reports/physical/tori-convergence``).
 
 Frames: ``cut45``, ``cut60``, ``cut90``, ``cut120`` (the nominal cuts), from the start or
 settled frame set exactly as the bowl scenario's (same fields, same params).

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sfx.bowls import facts as bowl_facts
 from sfx.studies.physical import OBJECTS, TORI, correlation
 
 OBJECT_NAMES = {"tennis_ball": "ball", "tape_roll": "tape", "glue_stick": "glue",
@@ -39,6 +40,69 @@ def per_point(df: pd.DataFrame) -> pd.DataFrame:
                 runs=("seed", "count"), reference_dm=("_ref", "first")).reset_index()
     out["sfx_std"] = out["sfx_std"].fillna(0.0)
     return out
+
+
+def tori_passages(points: pd.DataFrame) -> pd.DataFrame:
+    """Why sfx's tori come out nearly equal: the width of each cut against the plate.
+
+    Per torus (rows of ``points`` whose object is a torus, with sfx's and the paper's
+    values merged): the cut's narrowest width for the plate, the chord between the two cut
+    faces at the tube's inner edge, 2 (R - a) sin(cut / 2) (the wedge only widens outwards),
+    beside the plate's 10 mm thickness and its 22.4 mm diagonal; and sfx's certified value
+    against the paper's. A cut wider than the plate's diagonal lets the plate through in
+    any orientation, so the cut is not the bottleneck of the quasi-static escape: the
+    ring can be lifted level until its tube clears the crest and slid out over the rim,
+    the plate passing through the cut (``level_lift_dm``, from :func:`bounds`), which
+    costs nearly the same for every cut."""
+    f = bowl_facts.load()
+    plate = np.asarray(bowl_facts.PLATE_SIZE, float)
+    rows = []
+    for _, p in points[points["object"].isin(TORI)].iterrows():
+        t = f.tori["torus_" + str(p["object"]).rsplit("_", 1)[-1]]
+        inner = t.centre_radius - t.tube_radius
+        chord = 2.0 * inner * np.sin(np.radians(t.cut_deg) / 2.0)
+        paper = float(p.get("paper_normalized_escape_energy_dm_mean", np.nan))
+        rows.append({
+            "object": p["object"], "cut_deg": t.cut_deg, "mass_g": 1000 * t.mass,
+            "com_from_centre_mm": 1000 * t.origin_offset,
+            "gap_chord_inner_mm": 1000 * chord, "plate_thickness_mm": 1000 * plate.min(),
+            "plate_diagonal_mm": 1000 * float(np.hypot(*plate)),
+            "level_lift_dm": float(p.get("level_lift_dm", np.nan)),
+            "sfx_mean_dm": float(p["sfx_mean"]), "paper_dm": paper,
+            "sfx_below_paper_pct": 100 * (1 - float(p["sfx_mean"]) / paper),
+            "recorded_tau": float(p.get("perturbation_level_mean", np.nan)),
+        })
+    return pd.DataFrame(rows)
+
+
+def path_peaks(groups: dict[str, list[Any]]) -> pd.DataFrame:
+    """Per torus frame: where its certified paths reach their highest energy, the ring's
+    tilt (deg, the angle of its axis from the vertical) and its centre of mass above the
+    level-lift height of :func:`bounds` (mm), max / min over the runs with a path."""
+    from scipy.spatial.transform import Rotation
+
+    facts = bowl_facts.load()
+    rows = []
+    for results in groups.values():
+        label = results[0].frame_label
+        if not label.startswith("cut"):
+            continue
+        t = facts.tori[f"torus_{label[3:]}"]
+        level = facts.bowls["S"].crest[1] + t.tube_radius
+        tilts, above = [], []
+        for r in results:
+            if r.path is None or not r.certified:
+                continue
+            p = np.asarray(r.path, float)
+            i = int(np.argmax(p[:, 2]))
+            axis = Rotation.from_quat(p[i, 3:7]).apply([0.0, 0.0, 1.0])
+            tilts.append(float(np.degrees(np.arccos(np.clip(axis[2], -1.0, 1.0)))))
+            above.append(1e3 * (float(p[i, 2]) - level))
+        obj, _ = recorded_names(label)
+        rows.append({"object": obj, "peak_tilt_deg_max": max(tilts, default=np.nan),
+                     "peak_above_level_mm_min": min(above, default=np.nan),
+                     "peak_above_level_mm_max": max(above, default=np.nan)})
+    return pd.DataFrame(rows)
 
 
 def merge_recorded(points: pd.DataFrame, levels: pd.DataFrame) -> pd.DataFrame:
@@ -106,13 +170,16 @@ def bounds(scenario: str) -> pd.DataFrame:
     (e / (m g)): ``reference_dm`` (the ball's exact value), ``lower_bound_dm`` (the
     centre-of-mass bound, where it holds), ``lift_out_dm`` (a certified lift-out, where
     one exists), ``scripted_dm`` (the certified scripted escape that seeds the runs),
-    and the freeing of the start pose (``free_lift_mm``, ``free_by_translation``,
-    ``free_shift_mm``, ``start_distance_mm``)."""
+    the freeing of the start pose (``free_lift_mm``, ``free_by_translation``,
+    ``free_shift_mm``, ``start_distance_mm``) and, for the tori, ``level_lift_dm``: the
+    rise of a level ring lifted until its tube clears the crest (not a bound: a tilted ring
+    can pass lower; the value that a level slide over the rim through the cut costs)."""
     from sfx.config import compose
     from sfx.scenarios import frames_of, load_scene
 
     cfg = compose([f"scenario={scenario}"]).scenario
     fs = frames_of(cfg)
+    facts = bowl_facts.load()
     rows = []
     for f in fs.frames:
         with load_scene(cfg, f.index, frames=fs) as scene:
@@ -131,10 +198,21 @@ def bounds(scenario: str) -> pd.DataFrame:
                 "free_shift_mm": 1e3 * float(np.linalg.norm(
                     [p["free_shift_x"], p["free_shift_y"], p["free_shift_z"]])),
                 "start_distance_mm": 1e3 * p["start_distance"],
+                "level_lift_dm": _level_lift(facts, f.label, f.object) / 0.1,
             })
     out = pd.DataFrame(rows)
     out["lift_out_dm"] = out["lift_out_dm"].where(np.isfinite(out["lift_out_dm"]))
     return out
+
+
+def _level_lift(facts: bowl_facts.Facts, label: str, x: np.ndarray) -> float:
+    """For a torus (label ``cut<deg>``): the rise (m) of its centre of mass when the ring,
+    kept level, is lifted until its tube clears bowl S's crest, z_crest + a - z_start (the
+    centre of mass lies in the centre-circle's plane); NaN for the other objects."""
+    if not label.startswith("cut"):
+        return float("nan")
+    t = facts.tori[f"torus_{label[3:]}"]
+    return float(facts.bowls["S"].crest[1] + t.tube_radius - float(x[2]))
 
 
 def time_to_within(results: list[Any], fraction: float = 0.02) -> list[float]:

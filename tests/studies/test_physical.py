@@ -81,3 +81,32 @@ def test_time_to_within_and_pair_correlations():
     assert c.loc[("tori", "paper e/(mg) vs recorded tau"), "pearson_r"] == pytest.approx(
         0.97, abs=0.01)
     assert c.loc[("objects", "sfx e/(mg) vs recorded tau"), "points"] == "12/12"
+
+
+def test_tori_cuts_are_wider_than_the_plate_and_the_level_lift_is_the_scripted_value():
+    """Each cut's chord at the tube's inner edge, 2 (R - a) sin(cut / 2), against the plate
+    (10 x 20 mm: diagonal 22.36 mm), and the level lift over bowl S's crest beside the
+    certified scripted escape (a level slide out through the cut, so it costs the lift
+    plus its clearance: at most 1.5 % more, never less)."""
+    import numpy as np
+
+    from sfx.studies import experiment as ex
+
+    levels = load_perturbation_levels()
+    tori = levels[levels["object"].str.startswith("torus")].assign(
+        sfx_mean=0.26, level_lift_dm=np.nan)
+    p = ex.tori_passages(tori).set_index("object")
+    # R - a = 42.12 - 10.49 = 31.63 mm at the 44.71 deg cut; 31.61 mm at 119.29 deg
+    assert p.loc["torus_cut_45", "gap_chord_inner_mm"] == pytest.approx(24.06, abs=0.02)
+    assert p.loc["torus_cut_120", "gap_chord_inner_mm"] == pytest.approx(54.55, abs=0.02)
+    assert p["plate_diagonal_mm"].iloc[0] == pytest.approx(22.36, abs=0.01)
+    assert (p["gap_chord_inner_mm"] > p["plate_diagonal_mm"]).all()
+    assert p.loc["torus_cut_45", "sfx_below_paper_pct"] == pytest.approx(
+        100 * (1 - 0.26 / 0.3304189876), abs=1e-6)
+    b = ex.bounds("tori").set_index("label")
+    # crest of printed S (37.45 mm) + tube radius (10.49-10.50 mm) - start height (22.2 mm,
+    # cut45 freed by a 0.22 mm lift) in dm
+    assert b["level_lift_dm"].between(0.254, 0.258).all()
+    over = b["scripted_dm"] / b["level_lift_dm"] - 1
+    assert (over > 0).all()
+    assert (over < 0.015).all()
