@@ -165,3 +165,32 @@ def test_settled_frame_is_freed_and_near_the_start():
     assert np.linalg.norm(f.object[:3] - start[:3]) < 5e-3
     assert f.params["settle_moved"] < 5e-3
     assert f.params["start_distance"] > -5e-4
+
+
+@pytest.mark.slow
+def test_settled_frame_sets_are_freed_and_certified():
+    """The ``settled`` frame sets of all 16 points (12 bowl points, 4 tori): each pose
+    settled by pybullet near the authors' start, freed so that it clears the exact
+    geometry, and given a certified scripted escape; the tori still encircle the plate."""
+    from sfx.scenarios.bowl import make_frames as bowl_frames
+    from sfx.scenarios.tori import make_frames as tori_frames
+
+    cfgs = [BowlScenario(frame_set="settled"), ToriScenario(frame_set="settled")]
+    sets = [bowl_frames(cfgs[0]), tori_frames(cfgs[1])]
+    frames = [f for fs in sets for f in fs.frames]
+    assert len(frames) == 16
+    for f in frames:
+        p = f.params
+        assert p["settled"] == 1.0, f.label
+        assert 0.0 < p["settle_time_s"] <= 10.0, f.label
+        assert p["settle_moved"] < 5e-3, f.label  # the banana in L moves most: ~3.4 mm
+        assert p["escape_certified"] >= 1, f.label
+        assert 0.0 < p["escape_J"] < math.inf, f.label
+        assert "escape" in f.paths, f.label
+    for cfg, fs in zip(cfgs, sets, strict=True):  # every freed pose clears the geometry
+        for f in fs.frames:
+            with load_scene(cfg, f.index, frames=fs) as scene:
+                assert scene.problem.valid_one(np.asarray(f.object, float)), f.label
+    for f in sets[1].frames:  # the torus centre stays on the axis: the plate is in the hole
+        t = bowl_facts.load().tori[f"torus_{f.label[3:]}"]
+        assert math.hypot(f.object[0], f.object[1]) < t.origin_offset + 3e-3, f.label
