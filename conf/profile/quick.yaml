@@ -10,17 +10,19 @@
 # Overhead per run (measured): ~1 s (scene, dense certification); ~3 s more for seeded
 # runs (the certified seed path is computed outside budget.time_s; the fish's certification
 # is slow too).
-#   gamma + fixed_instance (existing)                                         ~ 7 min
-#   hook frames: 27 frames x 3 estimators x 1 run x 4 s     = 81 runs x 5 s  ~ 3.4 min
-#   hook frame B: 7 configurations x 3 runs x 15 s          = 21 runs x 16 s ~ 2.8 min
-#   band: 7 n_b x 2 configurations x 1 run x 200 iterations  = 14 runs x 17 s ~ 2.0 min
-#   mask + fish: (13 + 20 frames: every 4th, A-D) x 2 runs x 120 iterations
-#     (mask ~1 s, fish ~5 s; + 3 s overhead each)              = 66 runs       ~ 3.5 min
-#   bowls and tori: 16 x 3 runs x 200 iterations + 16 x 2 perturbation trials ~ 5 min
-#   radish + starfish + rope: (8 + 9 + 7 frames) x 2 runs, iteration budgets
-#     (sfx.studies.additional_deformable.BUDGETS; 40-140 s of planning, load-dependent) ~ 1.5 min
-#   notebook and worker start-up, references, key-frame pictures              ~ 2 min
-#   total                                                                    ~ 27 min
+# Measured (`python -m sfx.reproduce`, empty store, 2 idle cores, commit a33d636):
+#   fixed_instance   41 runs                                         48 s
+#   gamma            85 runs                                         83 s
+#   hook            102 runs (27 frames x 3 estimators; frame B 7 x 3)  2 min 26 s
+#   band             14 runs                                         33 s
+#   qualitative      70 runs (mask + fish, every 4th frame and A-D)  35 s
+#   physical         60 runs + 16 trial sets (2 trials each)      4 min 08 s
+#   additional      124 runs                                         54 s
+#   additional_deformable 48 runs                                    28 s
+#   scenarios_table                                                   5 s
+#   total (with notebook start-up and the index)                 11 min 22 s
+# On a loaded machine (load ~2.5) the same took 18 min with the older hook budget; the
+# tables are the same (iteration budgets), only the wall-clock columns differ.
 defaults: [profile_schema, _self_]
 name: quick
 time_s: 60.0            # safety net; gamma: 9 gammas x 4 instances x 2 seeds BIT* runs
