@@ -23,8 +23,11 @@
 # seed paths). The paper's figure shows the error against its reference growing with n_b
 # (the curse of dimensionality); its values are not printed in the text.
 #
-# Drawn as separate series: the paper's method (plain BIT*), sfx's tuned default
-# (`conf/tuned/band_optimal.yaml`, spelled out in the caption), the **best-known** value
+# Drawn as separate series: the paper's method (plain BIT*), sfx's configuration for the
+# band, the compiled bottleneck roadmap from the certified seed path with refinement
+# (`conf/tuned/band_roadmap.yaml`, spelled out in the caption; it replaced BIT* + seed +
+# refine, `conf/tuned/band_optimal.yaml`, which at 200 iterations stayed 2.5-28 % above
+# the best-known values), the **best-known** value
 # per n_b (`data/best_known/`: long searches of every configuration and the scripted
 # escapes, the lowest certified value kept) and the paper's reference. Budgets are
 # iteration budgets (deterministic), with a wall-clock safety net.
@@ -40,6 +43,8 @@ progress = True
 import time
 from pathlib import Path
 
+import pandas as pd
+
 from sfx.config import compose
 from sfx.reports import write_json, write_table
 from sfx.studies import best_known as bk
@@ -50,16 +55,20 @@ prof = compose([f"profile={profile}"]).profile
 out = Path(out_dir)
 out.mkdir(parents=True, exist_ok=True)
 seeds = list(range(prof.band_seeds))
-configs = (q.BITSTAR, q.sfx_configuration("band"))
-budget = (f"{prof.band_iterations} iterations per run (safety net {prof.band_time_s:g} s)"
-          if prof.band_iterations else f"{prof.band_time_s:g} s per run")
+configs = (q.BITSTAR, q.sfx_configuration("band", "roadmap"))
+budgets = (prof.band_iterations, prof.band_roadmap_samples)
+budget = (f"BIT* {prof.band_iterations} iterations, the roadmap {prof.band_roadmap_samples} "
+          f"samples per run (safety net {prof.band_time_s:g} s)"
+          if prof.band_iterations and prof.band_roadmap_samples
+          else f"{prof.band_time_s:g} s per run")
 caption = (f"band, n_b = 3..9, {budget}, seeds {seeds} ({len(seeds)} run(s) per n_b and "
            f"configuration); {configs[1][0]}; paper: BIT*, budget not stated for this figure")
 print(caption)
 
 # %%
-df, _ = q.run_grid("band", range(7), configs, prof.band_time_s, seeds, store=store,
-                   n_jobs=n_jobs, progress=progress, iterations=prof.band_iterations)
+df = pd.concat([q.run_grid("band", range(7), [c], prof.band_time_s, seeds, store=store,
+                           n_jobs=n_jobs, progress=progress, iterations=n)[0]
+                for c, n in zip(configs, budgets, strict=True)], ignore_index=True)
 df.to_csv(out / "runs.csv", index=False)
 best = bk.load_table("band")
 table = q.band_table(df, best)
@@ -82,6 +91,7 @@ ax.figure.savefig(out / "fig-quan-iv.png", dpi=150, bbox_inches="tight")
 versus = q.versus_best_known(pf, best)
 sfx_rows = versus[versus["method"] == configs[1][0]]
 summary = {"profile": profile, "time_s": prof.band_time_s, "iterations": prof.band_iterations,
+           "roadmap_samples": prof.band_roadmap_samples,
            "seeds": seeds, "configs": [list(c[:3]) + [list(c[3])] for c in configs],
            "table": table.to_dict(orient="records"), "n_rows": len(table),
            "min_escape_energy": float(df["escape_energy"].min()),

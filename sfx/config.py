@@ -111,6 +111,10 @@ class ProfileConfig:
     """Band: iteration budget per run (planner iterations plus refinement proposals,
     ``budget.iterations``); null: ``band_time_s`` alone. With it, ``band_time_s`` (s) is
     the wall-clock safety net and the runs are deterministic."""
+    band_roadmap_samples: int | None = None
+    """Band: samples per run of sfx's configuration there, the compiled roadmap from the
+    seed path with refinement (``budget.iterations`` of ``estimator=roadmap``); null:
+    ``band_time_s`` alone."""
     qual_time_s: float = 3.0
     """Mask and fish (fig-qual): s per run, runs per frame, every ``qual_frame_step``-th frame."""
     qual_seeds: int = 2

@@ -46,7 +46,8 @@ hook_b_iterations: {bitstar: 5000, rrtstar: 3000, informed_rrtstar: 3000,
 hook_b_iterations_per_search: 3000
 band_time_s: 60.0       # safety net (s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
-band_iterations: 200    # planner iterations + refinement proposals per run (~12-20 s)
+band_iterations: 200    # plain BIT*: planner iterations per run
+band_roadmap_samples: 80000   # sfx's configuration (roadmap + seed + refine): samples per run
 qual_time_s: 30.0       # safety net (s); mask + fish: every 4th frame and A-D, 2 runs
 qual_seeds: 2
 qual_frame_step: 4

@@ -22,7 +22,8 @@ hook_b_iterations: {bitstar: 1000, rrtstar: 1000, informed_rrtstar: 1000, sorrts
 hook_b_iterations_per_search: 1000
 band_time_s: 20.0       # safety net (s); 7 frames x 2 configurations
 band_seeds: 1
-band_iterations: 15     # planner iterations + refinement proposals per run (~1 s)
+band_iterations: 15     # plain BIT*: planner iterations per run (~1 s)
+band_roadmap_samples: 2000   # sfx's configuration (roadmap + seed + refine), samples per run
 qual_time_s: 20.0       # safety net (s); every 22nd frame and A-D (mask 5, fish 7 frames)
 qual_iterations: 10     # per run (~0.1-0.5 s)
 qual_seeds: 1

@@ -33,7 +33,7 @@ from sfx.config import compose
 from sfx.scenarios import load_scene
 
 CONFIGS = {
-    "roadmap": ["estimator=roadmap"],
+    "roadmap": ["estimator=roadmap", "~tuned"],
     "sfx default": [],
     "BIT* plain": list(PLAIN),
 }

@@ -317,7 +317,7 @@ def converge_configs() -> tuple[tuple[str, list[str]], ...]:
 
     extra = ()
     if (Path(conf_dir()) / "estimator" / "roadmap.yaml").exists():
-        extra = (("roadmap", ["estimator=roadmap"]),
+        extra = (("roadmap", ["estimator=roadmap", "~tuned"]),
                  ("roadmap + seed + refine 0.5", ["estimator=roadmap", *SEED_REFINE,
                                                   "estimator.refine=0.5"]))
     return CONVERGE_CONFIGS + extra

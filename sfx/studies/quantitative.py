@@ -135,14 +135,17 @@ def tuned_overrides(scenario: str, estimator: str = "optimal") -> tuple[str, ...
     return tuple(out)
 
 
-def sfx_configuration(scenario: str) -> Configuration:
-    """sfx's tuned default of ``scenario`` with the optimal estimator, as a configuration
-    (label, estimator, planner, overrides)."""
-    extra = tuned_overrides(scenario)
+def sfx_configuration(scenario: str, estimator: str = "optimal") -> Configuration:
+    """sfx's tuned default of ``scenario`` with ``estimator`` (``optimal`` or ``roadmap``),
+    as a configuration (label, estimator, planner, overrides); the roadmap's label names
+    it (``sfx (roadmap, ...)``) and its planner is ``-``."""
+    extra = tuned_overrides(scenario, estimator)
     planner = next((o.split("=", 1)[1] for o in extra if o.startswith("planner.name=")),
-                   "bitstar")
+                   "bitstar" if estimator == "optimal" else "-")
     shown = ", ".join(o.split(".", 1)[1] for o in extra if not o.startswith("planner.name"))
-    return (f"sfx ({shown})" if shown else "sfx", "optimal", planner,
+    if estimator != "optimal":
+        shown = f"{estimator}, {shown}" if shown else estimator
+    return (f"sfx ({shown})" if shown else "sfx", estimator, planner,
             tuple(o for o in extra if not o.startswith("planner.name")))
 
 

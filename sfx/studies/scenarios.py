@@ -38,7 +38,9 @@ def overrides(scenario: str, frame: int, estimator: str, planner: str,
         budget.append(f"budget.iterations={int(iterations)}")
     o = [f"scenario={scenario}", f"frame={frame}", f"estimator={estimator}", *budget,
          f"seed={seed}", f"store={store}"]
-    o.append(f"planner={planner}" if estimator == "optimal" else f"estimator.planner={planner}")
+    if planner not in (None, "-"):  # the roadmap has no planner
+        o.append(f"planner={planner}" if estimator == "optimal"
+                 else f"estimator.planner={planner}")
     return o + list(extra)
 
 

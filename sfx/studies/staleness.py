@@ -201,6 +201,19 @@ def _hook(profile: str) -> Check:
                      note="frame B, sfx's recommended configuration (seed path and refinement)")
 
 
+def _band(profile: str) -> Check:
+    from sfx.studies import quantitative as q
+    from sfx.studies.budgets import profile_config
+
+    prof = profile_config(profile)
+    sfx = q.sfx_configuration("band", "roadmap")
+    o = q.grid_overrides("band", [2], [sfx], prof.band_time_s, [0], store="",
+                         iterations=prof.band_roadmap_samples)[0]
+    return run_check("band", "band/runs.csv", {"method": sfx[0], "frame": 2, "seed": 0}, o,
+                     RUN_COLUMNS, note="n_b = 5, sfx's configuration (the roadmap from the "
+                     "seed path with refinement)")
+
+
 def _scenarios_table(profile: str) -> Check:
     from sfx.studies import scenario_table as st
 
@@ -225,7 +238,7 @@ def _physical(profile: str) -> Check:
 
 
 CHECKS: dict[str, Callable[[str], Check]] = {
-    "gamma": _gamma, "fixed_instance": _fixed, "hook": _hook,
+    "gamma": _gamma, "fixed_instance": _fixed, "hook": _hook, "band": _band,
     "scenarios_table": _scenarios_table, "physical": _physical,
 }
 """Notebook name -> factory of its check at a profile (see the module docstring)."""
