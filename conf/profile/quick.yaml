@@ -44,7 +44,7 @@ hook_b_seeds: 3
 hook_b_iterations: {bitstar: 5000, rrtstar: 3000, informed_rrtstar: 3000,
                     sorrtstar: 3000, conservative: 30000, binary: 30000}  # ~4-12 s per run
 hook_b_iterations_per_search: 3000
-band_time_s: 60.0       # safety net (s); band: 7 n_b x 2 configurations x 1 run
+band_time_s: 300.0      # safety net (s; the roadmap runs take 15-60 s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
 band_iterations: 200    # plain BIT*: planner iterations per run
 band_roadmap_samples: 80000   # sfx's configuration (roadmap + seed + refine): samples per run
