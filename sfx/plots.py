@@ -356,14 +356,16 @@ def band_curve(pf: pd.DataFrame, ax: Axes | None = None, caption: str = "",
             ax.plot(d["n_b"][~ok], np.full(int((~ok).sum()), floor), "x", ms=7, mew=1.5,
                     color=bars.lines[0].get_color())
     if best_known is not None:
-        ax.plot(best_known["n_b"], best_known["value"], "ks", ms=4, lw=0.9, ls="-",
+        ax.plot(best_known["n_b"], best_known["value"], "ks", ms=4, lw=0.9, ls=":",
                 label="best known (data/best_known)", zorder=3)
     ref = pf.drop_duplicates("n_b")
     ax.plot(ref["n_b"], ref["reference"], "g--", label="paper's reference (an upper bound)")
     ax.set_xlabel("number of control points $n_b$")
     ax.set_ylabel("escape energy (J)")
     ax.set_yscale("log")
-    ax.legend(fontsize=6.5)
+    # below the axes: inside, it hides curves wherever they are
+    ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1,
+              frameon=False)
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption), fontsize=8)
