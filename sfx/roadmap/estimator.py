@@ -51,6 +51,7 @@ from sfx.roadmap import core
 from sfx.roadmap.cspace import CompiledSpace, compiled_space
 from sfx.roadmap.graph import Roadmap
 from sfx.roadmap.kernels import ProblemKernels, kernels_of
+from sfx.seeds import ZERO_J
 
 if TYPE_CHECKING:
     from sfx.estimators.roadmap import RoadmapEstimator
@@ -263,6 +264,8 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
         first = False
         joined, bott = rm.solve()
         certify(joined, bott)
+        if best["cost"] <= ZERO_J:  # C >= 0 for every escape path: nothing can be lower
+            break
     best_path, best_bott = best["path"], best["bott"]
     wall = time.perf_counter() - t_start
     stats.cpu_s = time.process_time() - c_start
@@ -270,7 +273,7 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
     trace.append((wall, int(rm.cnt[core.N_DRAWN]),
                   best_bott - problem.e_start if best_path is not None else math.inf))
     path = best_path
-    if refine > 0 and path is not None:
+    if refine > 0 and path is not None and best["cost"] > ZERO_J:
         path, wall = _refined(problem, path, budget.time_s * refine, refine_its, seed, trace,
                               wall, bounds, stats)
     c = rm.cnt

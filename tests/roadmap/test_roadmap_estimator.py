@@ -190,6 +190,21 @@ def test_band_from_a_seed_path_is_certified_and_refined():
         scene.close()
 
 
+def test_a_seed_path_of_zero_cost_ends_the_run():
+    """Mask frame 0 (the strap slack, its scripted removal certifies 0 J): nothing can be
+    lower, so the roadmap stops after its first pass instead of drawing the budget."""
+    scene = load_scene(compose(["scenario=mask"]).scenario, 0)
+    try:
+        run = run_roadmap(scene.problem, RoadmapEstimator(seed_path=True, refine=0.5),
+                          budget=_budget(400000), seed=0)
+        assert run.result.certified
+        assert abs(run.result.escape_energy) <= 1e-12
+        assert run.stats.samples == 0  # the first pass certified the seed: no batch drawn
+        assert run.stats.refine_s == 0.0
+    finally:
+        scene.close()
+
+
 def test_without_a_compiled_kernel_falls_back_to_batched_calls():
     from sfx.collision import make_collision
 
