@@ -129,7 +129,7 @@ def tuned_overrides(scenario: str, estimator: str = "optimal") -> tuple[str, ...
                     planner = str(v)
                 out.append(f"{group}.{k}={str(v).lower() if isinstance(v, bool) else v}")
     tuned_p = root / "tuned_planner" / f"{scenario}_{planner}.yaml"
-    if tuned_p.exists():
+    if estimator == "optimal" and tuned_p.exists():  # the others run no `planner` group
         doc = yaml.safe_load(tuned_p.read_text()) or {}
         out += [f"planner.{k}={v}" for k, v in (doc.get("planner") or {}).items()]
     return tuple(out)
