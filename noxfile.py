@@ -90,7 +90,8 @@ def bench(session: nox.Session) -> None:
 def best_known(session: nox.Session) -> None:
     """The deformables' best-known table (data/best_known/): calibrate, run the searches
     (resumable), write the table; at nice 19. ``-- --phases scripted short_key
-    short_frames short_roadmap`` runs the short version."""
+    short_frames short_roadmap short_roadmap12 short_roadmap_frames`` runs the
+    short version."""
     session.install("-e", ".")
     session.run("nice", "-n", "19", "python", "-m", "sfx.studies.best_known", "all",
                 *session.posargs, external=True)

@@ -82,8 +82,11 @@ grid solver is for point masses only); the first is sfx's recommended one."""
 ROADMAP: tuple[Search, ...] = (
     Search("roadmap", "roadmap", "-"),
     Search("roadmap + seed + refine", "roadmap", "-", (SEED, "estimator.refine=0.5")),
+    Search("roadmap + seed", "roadmap", "-", (SEED,)),
 )
-"""The compiled bottleneck roadmap, where this checkout has it."""
+"""The compiled bottleneck roadmap, where this checkout has it (plain; from the best
+certified seed path with half the samples lowering its bottleneck; from the seed path,
+every sample in the roadmap)."""
 PROBE_FRAMES = {"mask": 43, "fish": 69, "band": 3}
 """The frame each scenario's calibration probe runs on (mask D, fish D, band n6)."""
 PHASES = {
@@ -96,13 +99,17 @@ PHASES = {
     "short_key": ("key", (0, 1, 2), 20.0, (0,)),
     "short_frames": ("other", (0,), 10.0, (0,)),
     "short_roadmap": ("key", (0,), 20.0, "roadmap"),
+    "short_roadmap12": ("key", (1, 2), 20.0, ("roadmap + seed",)),
+    "short_roadmap_frames": ("other", (0,), 10.0, ("roadmap + seed",)),
 }
 """Phase: (frames, seeds, idle-equivalent seconds per run, configurations: indices into
-:data:`CONFIGS`, None for all, or ``"roadmap"``). They run in this order after the
-scripted escapes (``scripted``). ``short_key`` and ``short_frames`` are a short
-version (sfx's recommended configuration, 20 s x 3 seeds on the key frames, 10 s on the
-other plotted frames; the roadmap estimator, 20 s on the key frames) for a machine that
-cannot spend the long phases' hours;
+:data:`CONFIGS`, None for all, ``"roadmap"`` for all of :data:`ROADMAP`, or a tuple of
+:data:`ROADMAP` labels). They run in this order after the scripted escapes
+(``scripted``). The ``short_*`` phases are a short version for a machine that cannot
+spend the long phases' hours: BIT* + seed + refine (the optimal estimator's recommended
+configuration), 20 s x 3 seeds on the key frames and 10 s on the other plotted frames;
+every roadmap configuration for 20 s on the key frames (seed 0), the seeded roadmap with
+seeds 1 and 2 too and for 10 s on the other frames;
 the table's provenance says which phases finished."""
 SAFETY = 12.0
 """The wall-clock safety net of a run: this many times its idle-equivalent seconds (a
@@ -145,8 +152,11 @@ def plotted_frames(scenario: str) -> list[int]:
 
 
 def configs(which) -> tuple[Search, ...]:
-    if which == "roadmap":
-        return ROADMAP if has_roadmap() else ()
+    """The configurations a phase runs (:data:`PHASES`)."""
+    if which == "roadmap" or (which and isinstance(which[0], str)):
+        if not has_roadmap():
+            return ()
+        return ROADMAP if which == "roadmap" else tuple(s for s in ROADMAP if s.label in which)
     return CONFIGS if which is None else tuple(CONFIGS[i] for i in which)
 
 
@@ -501,7 +511,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--phases", nargs="*",
                     default=["scripted", *(p for p in PHASES if not p.startswith("short"))],
                     help="phases to run, in order (default: scripted and the long ones; "
-                         "short: scripted short_key short_frames short_roadmap)")
+                         "short: scripted and every short_* phase)")
     ap.add_argument("--store", default=str(REPO / STORE))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
