@@ -109,7 +109,9 @@ def committed_row(reports: str | Path, check: Check) -> dict[str, str]:
     df = pd.read_csv(Path(reports) / check.table, dtype=str, keep_default_na=False)
     sel = df
     for k, v in check.row.items():
-        sel = sel[sel[k].map(lambda s, v=v: same(s, v))]
+        if sel.empty:  # (an empty object-dtype mask would select columns, not rows)
+            break
+        sel = sel[sel[k].map(lambda s, v=v: same(s, v)).astype(bool)]
     if len(sel) != 1:
         raise LookupError(f"{check.table}: {len(sel)} rows match {dict(check.row)} "
                           "(exactly one must)")
@@ -211,7 +213,7 @@ def _band(profile: str) -> Check:
                          iterations=prof.band_roadmap_samples)[0]
     return run_check("band", "band/runs.csv", {"method": sfx[0], "frame": 2, "seed": 0}, o,
                      RUN_COLUMNS, note="n_b = 5, sfx's configuration (the roadmap from the "
-                     "seed path with refinement)")
+                     "seed path)")
 
 
 def _scenarios_table(profile: str) -> Check:
