@@ -24,7 +24,7 @@
 # (the curse of dimensionality); its values are not printed in the text.
 #
 # Drawn as separate series: the paper's method (plain BIT*), sfx's configuration for the
-# band, the compiled bottleneck roadmap from the certified seed path with refinement
+# band, the compiled bottleneck roadmap from the certified seed path
 # (`conf/tuned/band_roadmap.yaml`, spelled out in the caption; it replaced BIT* + seed +
 # refine, `conf/tuned/band_optimal.yaml`, which at 200 iterations stayed 2.5-28 % above
 # the best-known values), the **best-known** value

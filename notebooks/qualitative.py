@@ -17,14 +17,17 @@
 #
 # Escape energy over the frames of the mask strap hooked behind an ear (44 frames, 18 DoF,
 # elastic energy) and of a fish scooped by a shovel (70 frames, 15 DoF, gravity and
-# elastic), with four key frames A-D. The runs use sfx's tuned default for each scenario
-# (`conf/tuned/`, spelled out in the captions): BIT* from the best certified seed path
-# (the scenario's scripted escapes among them: the strap pulled off the ear, the fish
-# lifted by the least height that clears its way and slid off), most of the budget
-# lowering the path's bottleneck. Budgets are iteration budgets (deterministic: the same
-# commit gives the same numbers under any load), with a wall-clock safety net.
+# elastic), with four key frames A-D. Two configurations run, each sfx's tuned default
+# for its estimator (`conf/tuned/`, spelled out in the captions), both from the best
+# certified seed path (the scenario's scripted escapes among them: the strap pulled off
+# the ear, the fish lifted by the least height that clears its way and slid off):
+# **sfx's configuration**, the compiled bottleneck roadmap (`estimator=roadmap`, every
+# sample in the roadmap), and the optimal estimator's, BIT* with half the budget lowering
+# the path's bottleneck (the paper's planner). Budgets are iteration and sample budgets
+# (deterministic: the same commit gives the same numbers under any load), with a
+# wall-clock safety net.
 #
-# Beside sfx's curve, as separate series: the **best-known** value of every plotted frame
+# Beside the two curves, as separate series: the **best-known** value of every plotted frame
 # (`data/best_known/`: long searches of every configuration and the scripted escapes,
 # the lowest certified value kept with its path) and, for the mask, the frames' scripted
 # **removal bound** (certified). Every value is a certified upper bound (Eq. 4). The
@@ -45,6 +48,8 @@ progress = True
 import time
 from pathlib import Path
 
+import pandas as pd
+
 from sfx.config import compose
 from sfx.reports import write_json, write_table
 from sfx.studies import best_known as bk
@@ -59,20 +64,34 @@ seeds = list(range(prof.qual_seeds))
 info = {s: ql.frame_info(s) for s in ("mask", "fish")}
 keys = {s: ql.key_frames(s) for s in info}
 frames = {s: ql.frames_to_run(len(info[s]), prof.qual_frame_step, keys[s]) for s in info}
-configs = {s: q.sfx_configuration(s) for s in info}
-budget = (f"{prof.qual_iterations} iterations per run (safety net {prof.qual_time_s:g} s)"
-          if prof.qual_iterations else f"{prof.qual_time_s:g} s per run")
+def _bitstar(c):  # the optimal estimator's tuned default, its planner named in the label
+    return (c[0].replace("sfx (", "sfx BIT* (", 1) if c[0] != "sfx" else "sfx BIT*", *c[1:])
+
+
+# per scenario: (configuration, its budget per run: iterations, samples or None), sfx's first
+configs = {s: ((q.sfx_configuration(s, "roadmap"), prof.qual_roadmap_samples.get(s)),
+               (_bitstar(q.sfx_configuration(s)), prof.qual_iterations)) for s in info}
+primary = {s: configs[s][0][0][0] for s in info}
+
+
+def _budget(c, n) -> str:
+    unit = "samples" if c[1] == "roadmap" else "iterations"
+    return f"{n} {unit} per run" if n else f"{prof.qual_time_s:g} s per run"
+
+
 captions = {s: (f"{s}, {len(frames[s])} of {len(info[s])} frames (every "
-                f"{prof.qual_frame_step}th and A-D), {configs[s][0]}, {budget}, "
-                f"seeds {seeds} ({len(seeds)} run(s) per frame)") for s in info}
+                f"{prof.qual_frame_step}th and A-D), seeds {seeds} ({len(seeds)} run(s) per "
+                "frame and configuration): "
+                + "; ".join(f"{c[0]}, {_budget(c, n)}" for c, n in configs[s])
+                + f" (safety net {prof.qual_time_s:g} s)") for s in info}
 print(captions, keys)
 
 # %%
 runs = {}
 for s in info:
-    runs[s], _ = q.run_grid(s, frames[s], [configs[s]], prof.qual_time_s, seeds,
-                            store=store, n_jobs=n_jobs, progress=progress,
-                            iterations=prof.qual_iterations)
+    runs[s] = pd.concat([q.run_grid(s, frames[s], [c], prof.qual_time_s, seeds, store=store,
+                                    n_jobs=n_jobs, progress=progress, iterations=n)[0]
+                         for c, n in configs[s]], ignore_index=True)
     runs[s].to_csv(out / f"{s}_runs.csv", index=False)
 per = {s: q.per_frame(runs[s]) for s in info}
 best = {s: bk.load_table(s) for s in info}
@@ -109,13 +128,19 @@ for s in info:
 
 # %%
 summary = {"profile": profile, "time_s": prof.qual_time_s, "iterations": prof.qual_iterations,
-           "seeds": seeds, "frames": frames, "keys": keys,
-           "configs": {s: list(configs[s][:3]) + [list(configs[s][3])] for s in info}}
-for s in info:
-    v = versus[s].set_index("frame")
+           "roadmap_samples": dict(prof.qual_roadmap_samples),
+           "budget": {"text": "; ".join(f"{s}: " + ", ".join(f"{c[0]} {_budget(c, n)}"
+                                                             for c, n in configs[s])
+                                        for s in info) + f" (safety net {prof.qual_time_s:g} s)"},
+           "seeds": seeds, "frames": frames, "keys": keys, "primary": primary,
+           "configs": {s: [list(c[:3]) + [list(c[3]), n] for c, n in configs[s]]
+                       for s in info}}
+
+
+def _key_stats(v, s) -> dict:
     k = v.loc[list(keys[s].values())]
-    summary[s] = {
-        "n_frames": len(info[s]), "runs": len(runs[s]),
+    return {
+        "n_frames": len(info[s]), "runs": int(v["runs"].sum()),
         "found": int(v["found"].sum()), "found_fraction": float(v["found"].sum() / v["runs"].sum()),
         "frames_without_path": [int(f) for f in v.index[v["found"] == 0]],
         "over_budget": int(v["over_budget"].sum()),
@@ -126,7 +151,15 @@ for s in info:
                                   for lbl, i in keys[s].items()},
         "key_within_5pct": int(k["within_5pct"].sum()),
     }
-m = runs["mask"].merge(info["mask"][["frame", "removal_bound"]], on="frame")
+
+
+for s in info:
+    by = {m: d.set_index("frame") for m, d in versus[s].groupby("method", sort=False)}
+    v = by[primary[s]]
+    summary[s] = {**_key_stats(v, s),
+                  "by_method": {m: _key_stats(d, s) for m, d in by.items()}}
+m = runs["mask"][runs["mask"]["method"] == primary["mask"]].merge(
+    info["mask"][["frame", "removal_bound"]], on="frame")
 summary["mask"]["fraction_at_or_below_removal_bound"] = float(
     (m["escape_energy"] <= m["removal_bound"] + 1e-9).mean())
 summary["wall_time_s"] = time.perf_counter() - t0

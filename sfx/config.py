@@ -113,15 +113,20 @@ class ProfileConfig:
     the wall-clock safety net and the runs are deterministic."""
     band_roadmap_samples: int | None = None
     """Band: samples per run of sfx's configuration there, the compiled roadmap from the
-    seed path with refinement (``budget.iterations`` of ``estimator=roadmap``); null:
+    seed path (``budget.iterations`` of ``estimator=roadmap``); null:
     ``band_time_s`` alone."""
     qual_time_s: float = 3.0
     """Mask and fish (fig-qual): s per run, runs per frame, every ``qual_frame_step``-th frame."""
     qual_seeds: int = 2
     qual_frame_step: int = 2
     qual_iterations: int | None = None
-    """Mask and fish: iteration budget per run (as ``band_iterations``); null:
-    ``qual_time_s`` alone, else ``qual_time_s`` (s) is the safety net."""
+    """Mask and fish: iteration budget per run of the optimal estimator (as
+    ``band_iterations``); null: ``qual_time_s`` alone, else ``qual_time_s`` (s) is the
+    safety net."""
+    qual_roadmap_samples: dict[str, int] = field(default_factory=dict)
+    """Mask and fish: samples per run of sfx's configuration there, the compiled roadmap
+    from the seed path (``budget.iterations`` of ``estimator=roadmap``), by scenario; a
+    scenario left out: ``qual_time_s`` alone."""
     phys_time_s: float = 5.0
     """Bowls (fig-phys ii): s per run (the safety net with ``phys_iterations``) and runs
     per object and bowl."""

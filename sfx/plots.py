@@ -311,12 +311,13 @@ def deformable_curve(pf: pd.DataFrame, series: dict[str, pd.DataFrame] | None = 
     for (label, d), style in zip((series or {}).items(), styles, strict=False):
         d = d.sort_values("frame")
         finite = np.isfinite(d["value"].to_numpy(float))
-        ax.plot(d["frame"][finite], d["value"][finite], label=label, zorder=3, **style)
+        ax.plot(d["frame"][finite], d["value"][finite], label=_wrap(label, 45), zorder=3,
+                **style)
     for method, d in pf.groupby("method", sort=False):
         d = d.sort_values("frame")
         ok = d["found"] > 0
         line, = ax.plot(d["frame"][ok], d["mean"][ok], "o-", ms=3, lw=1.2,
-                        label=_method_label(method, d))
+                        label=_wrap(_method_label(method, d), 45))
         lo, hi = _spread(d[ok])
         ax.fill_between(d["frame"][ok], lo, hi, color=line.get_color(), alpha=0.2, lw=0)
         if (~ok).any():
@@ -329,7 +330,8 @@ def deformable_curve(pf: pd.DataFrame, series: dict[str, pd.DataFrame] | None = 
     ax.set_ylim(bottom=0.0)
     ax.set_xlabel("frame")
     ax.set_ylabel(ylabel)
-    ax.legend(fontsize=6.5)
+    # beside the axes: inside, it hides the curves wherever they run
+    ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(alpha=0.3)
     if caption:
         ax.set_title(_wrap(caption, 110), fontsize=8, pad=14)
@@ -435,6 +437,6 @@ def key_frames_figure(draw_curve, images: dict[str, str], title: str = ""):
         ax.set_title(label, fontsize=9)
         ax.axis("off")
     if title:
-        fig.suptitle(title, fontsize=9)
+        fig.suptitle(_wrap(title, 150), fontsize=8)
     fig.tight_layout()
     return fig

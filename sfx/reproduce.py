@@ -63,10 +63,13 @@ def _compute(csv: Path) -> str:
 
 
 def _budget(s: dict) -> str:
+    """A study summary's budget: its own text, else its iterations or seconds per run."""
     b = s.get("budget")
     if isinstance(b, dict) and b.get("text"):
         return b["text"]
-    return f"{s.get('time_s')} s per run"
+    its = s.get("iterations")
+    return (f"{its} iterations per run (safety net {s['time_s']} s)" if its
+            else f"{s.get('time_s')} s per run")
 
 
 def _gamma_section(reports: Path, wall: float) -> str:
@@ -136,12 +139,6 @@ def _hook_section(reports: Path, wall: float) -> str:
     ])
 
 
-def _budget(s: dict) -> str:
-    its = s.get("iterations")
-    return (f"{its} iterations per run (safety net {s['time_s']} s)" if its
-            else f"{s['time_s']} s per run")
-
-
 def _band_section(reports: Path, wall: float) -> str:
     d = reports / "band"
     s = json.loads((d / "summary.json").read_text())
@@ -178,17 +175,19 @@ def _qual_section(reports: Path, wall: float) -> str:
         f"notebook wall time this time {wall:.0f} s. Key frames: {s['keys']}. The paper: "
         "5-12 runs of 300 s per frame; its curves are figures only.", ""]
     for name in ("mask", "fish"):
-        m = s[name]
-        err = ", ".join(f"{k} {float(v):+.1f} %" if _finite(v) else f"{k} (best known 0 J: "
-                        f"{float(m['key_median'][k]):.3g} J)"
-                        for k, v in m["key_error_pct"].items())
-        cv = ", ".join(f"{k} {float(v):.1f} %" if _finite(v) else f"{k} -"
-                       for k, v in m["key_std_over_mean_pct"].items())
-        lines.append(f"{name}: runs with a certified path {m['found']}/{m['runs']} (frames "
-                     f"without one: {m['frames_without_path'] or 'none'}); over budget: "
-                     f"{m['over_budget']}; key frames' median against the best-known value: "
-                     f"{err}; seed spread (std / mean): {cv}.")
-    lines += ["", f"Mask: runs at or below the certified removal bound: "
+        for method, m in s[name].get("by_method", {s.get("primary", {}).get(name, "sfx"):
+                                                   s[name]}).items():
+            err = ", ".join(f"{k} {float(v):+.1f} %" if _finite(v) else f"{k} (best known 0 "
+                            f"J: {float(m['key_median'][k]):.3g} J)"
+                            for k, v in m["key_error_pct"].items())
+            cv = ", ".join(f"{k} {float(v):.1f} %" if _finite(v) else f"{k} -"
+                           for k, v in m["key_std_over_mean_pct"].items())
+            lines.append(f"{name}, {method}: runs with a certified path {m['found']}/"
+                         f"{m['runs']} (frames without one: {m['frames_without_path'] or 'none'}"
+                         f"); over budget: {m['over_budget']}; key frames' median against the "
+                         f"best-known value: {err}; seed spread (std / mean): {cv}.")
+    lines += ["", f"Mask, {s.get('primary', {}).get('mask', 'sfx')}: runs at or below the "
+              "certified removal bound: "
               f"{100 * s['mask']['fraction_at_or_below_removal_bound']:.0f} %.", "",
               *_figure("qualitative", "fig-qual-mask"), *_figure("qualitative", "fig-qual-fish"),
               "Tables: [mask](qualitative/fig-qual-mask.md), [fish](qualitative/fig-qual-fish.md)."

@@ -101,6 +101,14 @@ def test_qualitative_notebook(tmp_path):
     assert set(s["keys"]["mask"]) == set("ABCD")
     assert s["mask"]["n_frames"] == 44
     assert s["fish"]["n_frames"] == 70
+    # two series per scenario: sfx's (the roadmap from the seed path) first, then BIT*'s
+    for name in ("mask", "fish"):
+        methods = list(s[name]["by_method"])
+        assert len(methods) == 2
+        assert methods[0] == s["primary"][name]
+        assert methods[1].startswith("sfx BIT* (seed_path=true")
+        assert methods[0].startswith("sfx (roadmap, seed_path=true")
+        assert s[name]["by_method"][methods[0]]["key_median"] == s[name]["key_median"]
     # seconds-scale budgets: the mask mostly, the fish where the seed exists (C, D)
     assert s["mask"]["found_fraction"] > 0.5
     assert s["fish"]["found_fraction"] > 0.25

@@ -44,14 +44,15 @@ hook_b_seeds: 3
 hook_b_iterations: {bitstar: 5000, rrtstar: 3000, informed_rrtstar: 3000,
                     sorrtstar: 3000, conservative: 30000, binary: 30000}  # ~4-12 s per run
 hook_b_iterations_per_search: 3000
-band_time_s: 300.0      # safety net (s; the roadmap runs take 15-60 s); band: 7 n_b x 2 configurations x 1 run
+band_time_s: 300.0      # safety net (s; the roadmap runs take 3-30 s); band: 7 n_b x 2 configurations x 1 run
 band_seeds: 1
 band_iterations: 200    # plain BIT*: planner iterations per run
-band_roadmap_samples: 80000   # sfx's configuration (roadmap + seed + refine): samples per run
+band_roadmap_samples: 1000000   # sfx's configuration (roadmap + seed): samples per run (3-30 s)
 qual_time_s: 30.0       # safety net (s); mask + fish: every 4th frame and A-D, 2 runs
 qual_seeds: 2
 qual_frame_step: 4
-qual_iterations: 120    # per run: mask ~1 s (~140 iterations/s), fish ~5 s (~24/s)
+qual_iterations: 120    # BIT* + seed + refine per run: mask ~1 s (~140 iterations/s), fish ~5 s (~24/s)
+qual_roadmap_samples: {mask: 300000, fish: 40000}   # sfx's configuration (roadmap + seed): ~5 s per run
 phys_time_s: 120.0      # s, safety net (must not bind, also on a loaded machine); 12 points x 3 seeds
 phys_seeds: 3
 phys_iterations: {bitstar: 200}       # BIT* + refinement proposals (half each), after the seed

@@ -23,9 +23,10 @@ hook_b_iterations_per_search: 1000
 band_time_s: 20.0       # safety net (s); 7 frames x 2 configurations
 band_seeds: 1
 band_iterations: 15     # plain BIT*: planner iterations per run (~1 s)
-band_roadmap_samples: 2000   # sfx's configuration (roadmap + seed + refine), samples per run
+band_roadmap_samples: 2000   # sfx's configuration (roadmap + seed), samples per run
 qual_time_s: 20.0       # safety net (s); every 22nd frame and A-D (mask 5, fish 7 frames)
-qual_iterations: 10     # per run (~0.1-0.5 s)
+qual_iterations: 10     # BIT* + seed + refine per run (~0.1-0.5 s)
+qual_roadmap_samples: {mask: 2000, fish: 1000}   # sfx's configuration (roadmap + seed)
 qual_seeds: 1
 qual_frame_step: 22
 phys_time_s: 30.0       # s, safety net; 12 object/bowl frames
