@@ -91,7 +91,7 @@ ax.figure.savefig(out / "fig-quan-iv.png", dpi=150, bbox_inches="tight")
 versus = q.versus_best_known(pf, best)
 sfx_rows = versus[versus["method"] == configs[1][0]]
 summary = {"profile": profile, "time_s": prof.band_time_s, "iterations": prof.band_iterations,
-           "roadmap_samples": prof.band_roadmap_samples,
+           "roadmap_samples": prof.band_roadmap_samples, "budget": {"text": budget},
            "seeds": seeds, "configs": [list(c[:3]) + [list(c[3])] for c in configs],
            "table": table.to_dict(orient="records"), "n_rows": len(table),
            "min_escape_energy": float(df["escape_energy"].min()),
