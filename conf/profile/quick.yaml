@@ -10,17 +10,17 @@
 # Overhead per run (measured): ~1 s (scene, dense certification); ~3 s more for seeded
 # runs (the certified seed path is computed outside budget.time_s; the fish's certification
 # is slow too).
-# Measured (`python -m sfx.reproduce`, empty store, 2 idle cores, commit cfbd622):
-#   fixed_instance   41 runs                                         46 s
-#   gamma            85 runs                                         81 s
-#   hook            102 runs (27 frames x 3 estimators; frame B 7 x 3)  2 min 24 s
-#   band             14 runs (7 BIT*, 7 roadmap of 80000 samples)  1 min 51 s
-#   qualitative      70 runs (mask + fish, every 4th frame and A-D)  34 s
-#   physical         60 runs + 16 trial sets (2 trials each)      4 min 08 s
-#   additional      124 runs                                         55 s
+# Measured (`python -m sfx.reproduce`, empty store, 2 idle cores, commit 4f3bcab):
+#   fixed_instance   41 runs                                         47 s
+#   gamma            85 runs                                         85 s
+#   hook            102 runs (27 frames x 3 estimators; frame B 7 x 3)  2 min 22 s
+#   band             14 runs (7 BIT*, 7 roadmap of 1 000 000 samples) 65 s
+#   qualitative     140 runs (mask + fish, every 4th frame and A-D, 2 configurations)  2 min 02 s
+#   physical         60 runs + 16 trial sets (2 trials each)      4 min 13 s
+#   additional      124 runs                                         57 s
 #   additional_deformable 48 runs                                    29 s
 #   scenarios_table                                                   5 s
-#   total (with notebook start-up and the index)                 12 min 36 s
+#   total (with notebook start-up and the index)                 13 min 29 s
 # On a loaded machine (load ~2.5) the same took 18 min with the older hook budget; the
 # tables are the same (iteration budgets), only the wall-clock columns differ.
 defaults: [profile_schema, _self_]
