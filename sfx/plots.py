@@ -305,18 +305,21 @@ def deformable_curve(pf: pd.DataFrame, series: dict[str, pd.DataFrame] | None = 
     labelled lines (the best-known values, the mask's scripted removal bound); the key
     frames as dotted lines."""
     ax = ax or plt.subplots(figsize=(6, 3.5))[1]
-    styles = [dict(color="k", marker="s", ms=3.5, lw=0.9, ls="-"),
+    # the reference series under the methods' curves, open markers and dotted, so that a
+    # curve lying on them stays visible
+    styles = [dict(color="k", marker="s", ms=5, mfc="none", lw=0.9, ls=":"),
               dict(color="tab:red", marker="", lw=1.0, ls="--"),
               dict(color="tab:green", marker="", lw=1.0, ls="-.")]
     for (label, d), style in zip((series or {}).items(), styles, strict=False):
         d = d.sort_values("frame")
         finite = np.isfinite(d["value"].to_numpy(float))
-        ax.plot(d["frame"][finite], d["value"][finite], label=_wrap(label, 45), zorder=3,
+        ax.plot(d["frame"][finite], d["value"][finite], label=_wrap(label, 45), zorder=2,
                 **style)
-    for method, d in pf.groupby("method", sort=False):
+    for k, (method, d) in enumerate(pf.groupby("method", sort=False)):
         d = d.sort_values("frame")
         ok = d["found"] > 0
-        line, = ax.plot(d["frame"][ok], d["mean"][ok], "o-", ms=3, lw=1.2,
+        line, = ax.plot(d["frame"][ok], d["mean"][ok], "o-" if k == 0 else "^--",
+                        ms=3.5, lw=1.2, zorder=4 - 0.1 * k,
                         label=_wrap(_method_label(method, d), 45))
         lo, hi = _spread(d[ok])
         ax.fill_between(d["frame"][ok], lo, hi, color=line.get_color(), alpha=0.2, lw=0)
