@@ -175,8 +175,7 @@ def _qual_section(reports: Path, wall: float) -> str:
         f"notebook wall time this time {wall:.0f} s. Key frames: {s['keys']}. The paper: "
         "5-12 runs of 300 s per frame; its curves are figures only.", ""]
     for name in ("mask", "fish"):
-        for method, m in s[name].get("by_method", {s.get("primary", {}).get(name, "sfx"):
-                                                   s[name]}).items():
+        for method, m in s[name]["by_method"].items():
             err = ", ".join(f"{k} {float(v):+.1f} %" if _finite(v) else f"{k} (best known 0 "
                             f"J: {float(m['key_median'][k]):.3g} J)"
                             for k, v in m["key_error_pct"].items())
@@ -186,7 +185,7 @@ def _qual_section(reports: Path, wall: float) -> str:
                          f"{m['runs']} (frames without one: {m['frames_without_path'] or 'none'}"
                          f"); over budget: {m['over_budget']}; key frames' median against the "
                          f"best-known value: {err}; seed spread (std / mean): {cv}.")
-    lines += ["", f"Mask, {s.get('primary', {}).get('mask', 'sfx')}: runs at or below the "
+    lines += ["", f"Mask, {s['primary']['mask']}: runs at or below the "
               "certified removal bound: "
               f"{100 * s['mask']['fraction_at_or_below_removal_bound']:.0f} %.", "",
               *_figure("qualitative", "fig-qual-mask"), *_figure("qualitative", "fig-qual-fish"),

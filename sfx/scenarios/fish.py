@@ -31,9 +31,9 @@ of its axis must pass the rim's lowest height).
 
 The plotted frames before the scoop (0, 2 = A, 4, 8 and 12) escape at 0 J: the fish lies
 on the table across the shovel's mouth, spine along y, and nothing stops it sliding along
-its spine off the table's edge into the goal (the quasi-static model has no friction), so the scripted
-slide (:func:`sfx.seeds.slide_escapes`, "slide 90 deg, lift 0.0 mm") certifies
-C(sigma) = 0 and every estimator returns it. Escaping there means leaving the table, not
+its spine off the table's edge into the goal (the quasi-static model has no friction),
+so the scripted slide (:func:`sfx.seeds.slide_escapes`, "slide 90 deg, lift 0.0 mm")
+certifies C(sigma) = 0 and every estimator returns it. Escaping there means leaving the table, not
 the shovel: the shovel and the hand do not yet hold the fish. The value becomes positive
 once the hand has swept the fish up the bevel (B, frame 16).
 """

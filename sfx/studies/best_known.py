@@ -153,11 +153,13 @@ def plotted_frames(scenario: str) -> list[int]:
 
 def configs(which) -> tuple[Search, ...]:
     """The configurations a phase runs (:data:`PHASES`)."""
-    if which == "roadmap" or (which and isinstance(which[0], str)):
-        if not has_roadmap():
-            return ()
-        return ROADMAP if which == "roadmap" else tuple(s for s in ROADMAP if s.label in which)
-    return CONFIGS if which is None else tuple(CONFIGS[i] for i in which)
+    if which is None:
+        return CONFIGS
+    if which == "roadmap":
+        which = tuple(s.label for s in ROADMAP)
+    if isinstance(which[0], str):  # labels of the roadmap's configurations
+        return tuple(s for s in ROADMAP if s.label in which) if has_roadmap() else ()
+    return tuple(CONFIGS[i] for i in which)
 
 
 # ----------------------------------------------------------------------------- budgets
