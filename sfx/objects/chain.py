@@ -41,6 +41,7 @@ from sfx.objects.quaternion import (
 
 if TYPE_CHECKING:
     from sfx.geometry import Capsule, Shape
+    from sfx.objects.rigid import RigidBody
 
 __all__ = ["Chain"]
 
@@ -234,6 +235,38 @@ class Chain:
 
     def seed_paths(self, x0: Array, goal: Array, low: Array, high: Array) -> Iterator[Array]:
         yield from lift_paths(x0, goal, 2, float(high[2]))
+
+    def frozen(self, x: Array) -> tuple[RigidBody, Array]:
+        """The chain's shape at ``x`` frozen into a rigid body, and the base in its frame.
+
+        The body (:class:`~sfx.objects.rigid.RigidBody`) is made of the links' capsules in
+        a frame at the chain's centre of mass, oriented as the base link; its mass is the
+        chain's. Returns it with the base's position in that frame (m). A rigid motion of
+        the body is a motion of the chain with its joints held (:meth:`unfreeze`), and
+        the two energies differ by the constant elastic energy of ``x``'s joints.
+        """
+        from sfx.geometry import Pose
+        from sfx.objects.rigid import RigidBody
+
+        x = np.asarray(x, dtype=float)
+        verts = self.kinematics(x)[2][0]
+        masses = np.asarray(self.masses, dtype=float)
+        com = masses @ (0.5 * (verts[1:] + verts[:-1])) / masses.sum()
+        q_inv = x[3:7] * np.array([-1.0, -1.0, -1.0, 1.0])
+        to_body = Pose(tuple(-quat_rotate(q_inv, com)), tuple(q_inv))
+        shapes = [replace(s, pose=to_body.compose(s.pose)) for link in self.shapes_at(x)
+                  for s in link]
+        body = RigidBody(tuple(shapes), mass=float(masses.sum()), g=self.g)
+        return body, quat_rotate(q_inv, x[:3] - com)
+
+    def unfreeze(self, x: Array, offset: Array, poses: Array) -> Array:
+        """Chain states (n, dim) of the frozen body's poses (n, 7) (:meth:`frozen` of
+        ``x``, base ``offset`` in the body frame): ``x``'s joints, the base at
+        ``p + R(q) offset`` with the body's orientation q."""
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+        base = poses[:, :3] + quat_rotate(poses[:, 3:7], np.asarray(offset, dtype=float))
+        joints = np.broadcast_to(np.asarray(x, dtype=float)[7:], (len(poses), self.n_joints))
+        return np.concatenate([base, poses[:, 3:7], joints], axis=1)
 
     def part_poses(self, x: Array) -> Array:
         pos, quat = self.link_frames(x)

@@ -16,8 +16,8 @@ Frames (70 over 3.8 s): a deterministic pybullet simulation (1 ms steps). The fi
 multibody with the planning capsules, limits, 0.1 kg links and torques -k a - c da/dt
 (c = 0.01 N m s, simulation only), lying across the scooping direction. The shovel and
 the hand follow smoothstep keyframes through fixed constraints. As in the paper, the hand
-sweeps the fish up the bevel into the resting shovel (A, B: hand, table and shovel cage
-it), then takes the handle; the shovel lifts level (C: the open mouth lets the fish slide
+sweeps the fish up the bevel into the resting shovel (A, B: in the paper, hand, table and
+shovel cage it; here B is not a cage, below), then takes the handle; the shovel lifts level (C: the open mouth lets the fish slide
 out) and tilts the mouth up 30 degrees; the fish slides against the lip (D). Each stored
 state is valid for the planning geometry: joints clipped to their limits, then the least
 +z lift that frees the fish (pressed sideways: the least move along the summed contact
@@ -33,9 +33,16 @@ The plotted frames before the scoop (0, 2 = A, 4, 8 and 12) escape at 0 J: the f
 on the table across the shovel's mouth, spine along y, and nothing stops it sliding along
 its spine off the table's edge into the goal (the quasi-static model has no friction),
 so the scripted slide (:func:`sfx.seeds.slide_escapes`, "slide 90 deg, lift 0.0 mm")
-certifies C(sigma) = 0 and every estimator returns it. Escaping there means leaving the table, not
-the shovel: the shovel and the hand do not yet hold the fish. The value becomes positive
-once the hand has swept the fish up the bevel (B, frame 16).
+certifies C(sigma) = 0 and every estimator returns it. Escaping there means leaving the
+table, not the shovel: the shovel and the hand do not yet hold the fish. The value becomes
+positive once the hand has swept the fish up the bevel (B, frame 16), but stays small
+until the shovel lifts: in this geometry the hand is a narrow fist (about 7 cm across in
+y) in front of a 36 cm mouth, so B is not a cage. The fish's shape frozen at x_init and
+moved as a rigid body (:func:`sfx.seeds.frozen_escapes`) backs into the mouth, turns
+round the fist in front of the side walls and slides off the table's side: certified
+0.0010 J at B, 0.008 J at 20, 0.030 J at 24, 0.002 J at 28 (80 000 samples, roadmap
+seeds 0 and 1, the lower), where the scripted slides over the front cost 0.8 J and the
+15-DoF searches found nothing below 0.119 J at B.
 """
 
 from __future__ import annotations
@@ -59,7 +66,7 @@ from sfx.scenarios.base import (
     collision_of,
     problem_field,
 )
-from sfx.seeds import slide_escapes
+from sfx.seeds import frozen_escapes, slide_escapes
 
 if TYPE_CHECKING:
     from sfx.collision.world import CollisionWorld
@@ -394,7 +401,8 @@ def _build(cfg: FishScenario, frame: Frame) -> Scene:
         goal=GoalRegion(low=tuple(low[:3]), high=(high[0], high[1], z_goal)),
         resolution=cfg.resolution or default_resolution(collision.min_feature,
                                                         cfg.resolution_fraction),
-        name=f"fish[{frame.index}]", require_goal_below=bottom, seed_motions=(slide_escapes,))
+        name=f"fish[{frame.index}]", require_goal_below=bottom,
+        seed_motions=(slide_escapes, frozen_escapes))
     return Scene(problem, world, frame, reference=None, reference_note=(
         "none in closed form (tests/scenarios/test_fish.py certifies a lower bound while the "
         "fish lies in the shovel)"), camera=Camera((-0.12, 0.0, 0.08), 0.8, 60.0, -35.0))

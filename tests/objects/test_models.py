@@ -172,3 +172,29 @@ def test_refinement_perturbs_chains_within_their_joint_limits():
         y = perturb(P, x, 0.05, rng)
         assert np.all(np.abs(y[7:]) <= [0.5, 0.3])
         assert abs(np.linalg.norm(y[3:7]) - 1) < 1e-12
+
+
+def test_a_frozen_chain_is_the_chain_with_its_joints_held():
+    """Chain.frozen: the rigid body's shapes at its start pose are the chain's link shapes
+    at x, its energy is the chain's less the joints' springs at every pose, and unfreeze
+    maps the start pose back to x exactly."""
+    from sfx.models import random_quaternions
+
+    c = Chain(lengths=(0.1, 0.06, 0.08), radius=0.01, masses=(1.0, 0.5, 0.7),
+              stiffness=(2.0, 3.0), limits=(1.0, 1.0), joint_axis=(0.0, 0.0, 1.0), g=9.81)
+    rng = np.random.default_rng(0)
+    q = random_quaternions(rng, 1)[0]
+    x = np.array([0.2, -0.1, 0.5, *q, 0.4, -0.7])
+    body, offset = c.frozen(x)
+    p0 = np.r_[x[:3] - quat_rotate(q, offset), q]
+    np.testing.assert_allclose(c.unfreeze(x, offset, p0)[0], x, atol=1e-15)
+    chain_axes = [(s.pose.pos, s.pose.quat) for link in c.shapes_at(x) for s in link]
+    body_axes = [(s.pose.pos, s.pose.quat) for s in body.shapes_at(p0)[0]]
+    for (pb, qb), (pc, qc) in zip(body_axes, chain_axes, strict=True):
+        np.testing.assert_allclose(pb, pc, atol=1e-12)
+        assert abs(abs(float(np.dot(qb, qc))) - 1.0) < 1e-12  # same rotation
+    springs = 0.5 * (2.0 * 0.4**2 + 3.0 * 0.7**2)
+    poses = np.concatenate([rng.normal(size=(5, 3)), random_quaternions(rng, 5)], axis=1)
+    np.testing.assert_allclose(c.energy(c.unfreeze(x, offset, poses)) - body.energy(poses),
+                               springs, atol=1e-12)
+    assert body.mass == pytest.approx(2.2)

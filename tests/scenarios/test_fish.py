@@ -405,3 +405,26 @@ def test_slides_under_the_hand_move_out_from_under_it_first(frames, index):
         assert all(c.valid for c in costs)
         assert all("after" in name for name, _ in named)  # shifted before the lift
         assert 0.5 < min(c.cost for c in costs) < 1.0  # about m g h, h ~ 8.5 cm
+
+
+def test_frame_b_is_not_caged_the_frozen_fish_turns_round_the_hand(frames):
+    """At B (frame 16) the fish lies on the table in the shovel's mouth, the hand in
+    front of it. Its shape frozen, the rigid roadmap (seed 1, 80 000 samples) finds the
+    way out: back into the mouth, round the narrow hand, off the table's side. Certified
+    on the 15-DoF fish, it costs about 1 mJ where every 15-DoF search of the best-known
+    table (BIT*, RRT*, the roadmap; 20 s x 3 seeds) stayed at 0.119 J or above and the
+    scripted slides at 0.8 J: the joints are held all the way (the shape of x_init) until
+    the fish is below the table."""
+    from sfx.seeds import frozen_escapes
+
+    with load_scene(CFG, "B") as scene:
+        p = scene.problem
+        [(name, path)] = list(frozen_escapes(p, seeds=(1,)))
+        cert = p.certify(path)
+    assert name == "frozen shape, rigid roadmap of 80000 samples (seed 1)"
+    assert cert.valid
+    assert 0.0 <= cert.cost < 0.005
+    held = path[:-1, 7:]
+    np.testing.assert_array_equal(held, np.broadcast_to(p.start[7:], held.shape))
+    assert path[-1, 2] < p.require_goal_below
+    assert not np.any(path[-1, 7:])
