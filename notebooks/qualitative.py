@@ -20,7 +20,8 @@
 # elastic), with four key frames A-D. Two configurations run, each sfx's tuned default
 # for its estimator (`conf/tuned/`, spelled out in the captions), both from the best
 # certified seed path (the scenario's scripted escapes among them: the strap pulled off
-# the ear, the fish lifted by the least height that clears its way and slid off):
+# the ear, the fish lifted by the least height that clears its way and slid off, the
+# fish's shape frozen and moved as a rigid body by the compiled roadmap in SE(3)):
 # **sfx's configuration**, the compiled bottleneck roadmap (`estimator=roadmap`, every
 # sample in the roadmap), and the optimal estimator's, BIT* with half the budget lowering
 # the path's bottleneck (the paper's planner). Budgets are iteration and sample budgets
@@ -35,7 +36,11 @@
 #
 # The fish's first frames (0-12) escape at 0 J: lying on the table across the shovel's
 # mouth, nothing stops the fish sliding along its spine off the table's edge (there is no
-# friction in the quasi-static model), and the scripted slide certifies C = 0.
+# friction in the quasi-static model), and the scripted slide certifies C = 0. From B
+# (frame 16) to frame 28 the fish lies in the shovel's mouth with the hand in front of it,
+# but the hand is a narrow fist in a 36 cm mouth: the frozen fish backs into the mouth,
+# turns round the fist and slides off the table's side for a few mJ (B: about 1 mJ), so B
+# is not the cage of the paper's figure in this geometry.
 
 # %% tags=["parameters"]
 profile = "quick"
