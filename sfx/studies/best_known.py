@@ -362,6 +362,8 @@ def build_table(store: str = STORE, calibration: dict | None = None,
     calibration = calibration or json.loads((out_dir / "calibration.json").read_text())
     results = [r for r in ResultStore(store).results() if r.scenario in SCENARIOS]
     labels = {s.label: s for s in CONFIGS + ROADMAP}
+    previous = _previous_rows(out_dir)  # read before any path file is rewritten
+    carried: list[dict] = []
     rows = []
     for scenario in SCENARIOS:
         info = _frame_info(scenario)
@@ -397,8 +399,18 @@ def build_table(store: str = STORE, calibration: dict | None = None,
                               "wall": r.wall_time_s, "path": r.path})
             finite = [c for c in cands if math.isfinite(c["value"]) and c["path"] is not None]
             best = min(finite, key=lambda c: c["value"]) if finite else None
+            runs = len(cands)
+            old = previous.get((scenario, f))
+            if old is not None and (best is None or  # lower beyond rounding
+                                    old["value"] < best["value"] * (1 - 1e-9) - 1e-15):
+                kept = _recertified(scenario, f, old)
+                if kept is not None:
+                    finite.append(kept)
+                    best = kept
+                    carried.append({"scenario": scenario, "frame": f, "value": kept["value"],
+                                    "found_by": kept["found_by"]})
             row = {"scenario": scenario, "frame": f, "label": meta["label"], "key": f in keys,
-                   "dof": meta["dof"], "runs": len(cands),
+                   "dof": meta["dof"], "runs": runs,
                    "scripted_J": float(sc["best"]) if sc is not None else math.nan,
                    "e_start_J": meta["e_start"], "reference_J": meta["reference"],
                    "reference": meta["note"]}
@@ -420,8 +432,55 @@ def build_table(store: str = STORE, calibration: dict | None = None,
     from sfx.store import write_atomic
 
     write_atomic(out_dir / "best_known.csv", table.to_csv(index=False))
-    write_json(_provenance(store, calibration, results), out_dir / "provenance.json")
+    write_json({**_provenance(store, calibration, results), "carried": carried},
+               out_dir / "provenance.json")
     return table
+
+
+def _previous_rows(out_dir: Path) -> dict[tuple[str, int], dict]:
+    """The table already in ``out_dir`` (finite rows with a path), keyed by (scenario,
+    frame): each row's value, how it was found and its path (read now, before the new
+    table rewrites the path files)."""
+    table = out_dir / "best_known.csv"
+    if not table.exists():
+        return {}
+    out = {}
+    for r in pd.read_csv(table).to_dict("records"):
+        path = out_dir / str(r["path"])
+        if not (math.isfinite(float(r["best_known_J"])) and isinstance(r["path"], str)
+                and path.exists()):
+            continue
+        out[(r["scenario"], int(r["frame"]))] = {
+            "value": float(r["best_known_J"]), "found_by": r["found_by"], "how": r["how"],
+            "seed": int(r["seed"]), "its": int(r["budget_iterations"]),
+            "equiv": float(r["idle_equivalent_s"]), "wall": float(r["wall_time_s"]),
+            "path": pd.read_csv(path).to_numpy(dtype=float)}
+    return out
+
+
+def _recertified(scenario: str, frame: int, old: dict) -> dict | None:
+    """A row of the previous table as a candidate, if its path still certifies in this
+    code's scene (in bounds, dense certificate), at the cost certified now; else None
+    (logged). So a rerun never loses a lower value an earlier run found (a wall-clock
+    safety net that binds earlier on a slower machine, a phase not rerun), and a value
+    whose path the current geometry rejects is dropped."""
+    from sfx.config import compose
+    from sfx.scenarios import load_scene
+
+    cfg = compose([f"scenario={scenario}"]).scenario
+    with load_scene(cfg, frame) as scene:
+        p = scene.problem
+        cert = p.certify(old["path"]) if p.in_bounds(old["path"]).all() else None
+    if cert is None or not cert.valid:
+        log.info("%s[%d]: the previous table's %.6g J no longer certifies (%s): dropped",
+                 scenario, frame, old["value"], "out of bounds" if cert is None else cert.failure)
+        return None
+    log.info("%s[%d]: kept the previous table's %.6g J (re-certified: %.6g J)", scenario,
+             frame, old["value"], cert.cost)
+    how = old["how"]
+    if "carried over" not in how:
+        how += " (carried over from an earlier table, re-certified)"
+    return {**old, "value": float(cert.cost), "how": how}
 
 
 def _label_of(r, labels: dict) -> str | None:
