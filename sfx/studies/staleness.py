@@ -204,16 +204,24 @@ def _hook(profile: str) -> Check:
 
 
 def _band(profile: str) -> Check:
+    """Band n_b = 5, plain BIT* (the study's first series), at the profile's iterations.
+
+    Not sfx's series (the compiled roadmap from the seed path): its runs are bit-identical
+    on one CPU model under any load, but not across models. Measured: the committed
+    n_b = 5 row made on an Intel Xeon (0.0756593 J, 469 385 checks) came out 0.0862466 J
+    (617 176 checks) on an AMD EPYC at the same commit, config and 1 000 000 samples, while
+    every BIT* row was equal bit for bit; the numba kernels compile for the host CPU, and
+    over a million samples the last-digit differences of the energies change which edges
+    the roadmap keeps."""
     from sfx.studies import quantitative as q
     from sfx.studies.budgets import profile_config
 
     prof = profile_config(profile)
-    sfx = q.sfx_configuration("band", "roadmap")
-    o = q.grid_overrides("band", [2], [sfx], prof.band_time_s, [0], store="",
-                         iterations=prof.band_roadmap_samples)[0]
-    return run_check("band", "band/runs.csv", {"method": sfx[0], "frame": 2, "seed": 0}, o,
-                     RUN_COLUMNS, note="n_b = 5, sfx's configuration (the roadmap from the "
-                     "seed path)")
+    o = q.grid_overrides("band", [2], [q.BITSTAR], prof.band_time_s, [0], store="",
+                         iterations=prof.band_iterations)[0]
+    return run_check("band", "band/runs.csv", {"method": q.BITSTAR[0], "frame": 2, "seed": 0},
+                     o, RUN_COLUMNS, note="n_b = 5, plain BIT* (the roadmap's runs are not "
+                     "bit-identical across CPU models)")
 
 
 def _scenarios_table(profile: str) -> Check:
