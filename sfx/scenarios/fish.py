@@ -38,7 +38,7 @@ table, not the shovel: the shovel and the hand do not yet hold the fish. The val
 positive once the hand has swept the fish up the bevel (B, frame 16), but stays small
 until the shovel lifts: in this geometry the hand is a narrow fist (about 7 cm across in
 y) in front of a 36 cm mouth, so B is not a cage. The fish's shape frozen at x_init and
-moved as a rigid body (:func:`sfx.seeds.frozen_escapes`) backs into the mouth, turns
+moved as a rigid body (:func:`sfx.frozen.frozen_escapes`) backs into the mouth, turns
 round the fist in front of the side walls and slides off the table's side: certified
 0.0010 J at B, 0.008 J at 20, 0.030 J at 24, 0.002 J at 28 (80 000 samples, roadmap
 seeds 0 and 1, the lower), where the scripted slides over the front cost 0.8 J and the
@@ -55,6 +55,7 @@ import numpy as np
 
 from sfx.errors import InvalidConfig
 from sfx.frames import Frame, FrameSet
+from sfx.frozen import frozen_escapes
 from sfx.geometry import Box, Capsule, Pose, Shape, quat_from_z_to
 from sfx.objects import Chain, G
 from sfx.problem import EscapeProblem, GoalRegion, default_resolution
@@ -66,7 +67,7 @@ from sfx.scenarios.base import (
     collision_of,
     problem_field,
 )
-from sfx.seeds import frozen_escapes, slide_escapes
+from sfx.seeds import slide_escapes
 
 if TYPE_CHECKING:
     from sfx.collision.world import CollisionWorld

@@ -415,7 +415,7 @@ def test_frame_b_is_not_caged_the_frozen_fish_turns_round_the_hand(frames):
     table (BIT*, RRT*, the roadmap; 20 s x 3 seeds) stayed at 0.119 J or above and the
     scripted slides at 0.8 J: the joints are held all the way (the shape of x_init) until
     the fish is below the table."""
-    from sfx.seeds import frozen_escapes
+    from sfx.frozen import frozen_escapes
 
     with load_scene(CFG, "B") as scene:
         p = scene.problem
