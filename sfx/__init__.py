@@ -5,4 +5,8 @@ fixtures, by conservative search (Algo. 1), binary search (Algo. 2) and energy-b
 optimal planning on OMPL planners.
 """
 
+from sfx import floatenv as _floatenv
+
+_floatenv.pin()  # before anything in sfx imports numpy: results independent of the CPU model
+
 __version__ = "0.1.0"

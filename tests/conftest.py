@@ -2,6 +2,8 @@ import os
 
 import pytest
 
+import sfx  # noqa: F401  (first: sfx.floatenv pins numpy's and OpenBLAS's kernels before they load)
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 

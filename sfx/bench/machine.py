@@ -9,6 +9,8 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
+from sfx import floatenv
+
 PACKAGES = ("ompl", "pybullet", "numba", "numpy", "hydra-core", "joblib")
 
 
@@ -62,5 +64,6 @@ def describe() -> dict:
         "os": f"{platform.system()} {platform.release()}",
         "python": platform.python_version(),
         "packages": versions,
+        "float_environment": floatenv.describe(),
         "load_average_at_start": [round(x, 2) for x in os.getloadavg()],
     }

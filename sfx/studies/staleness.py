@@ -206,13 +206,15 @@ def _hook(profile: str) -> Check:
 def _band(profile: str) -> Check:
     """Band n_b = 5, plain BIT* (the study's first series), at the profile's iterations.
 
-    Not sfx's series (the compiled roadmap from the seed path): its runs are bit-identical
+    Not sfx's series (the compiled roadmap from the seed path): its runs were bit-identical
     on one CPU model under any load, but not across models. Measured: the committed
     n_b = 5 row made on an Intel Xeon (0.0756593 J, 469 385 checks) came out 0.0862466 J
     (617 176 checks) on an AMD EPYC at the same commit, config and 1 000 000 samples, while
-    every BIT* row was equal bit for bit; the numba kernels compile for the host CPU, and
-    over a million samples the last-digit differences of the energies change which edges
-    the roadmap keeps."""
+    every BIT* row was equal bit for bit: over a million samples a last-bit difference
+    changes which edges the roadmap keeps. :mod:`sfx.floatenv` now pins the kernels numpy
+    and OpenBLAS choose by CPU (the likely cause; numba's code is IEEE-exact on any
+    instruction set), but that has only been checked on one CPU model, so this check stays
+    on the BIT* row."""
     from sfx.studies import quantitative as q
     from sfx.studies.budgets import profile_config
 
