@@ -32,11 +32,14 @@ STORE_VERSION = 2
 """Bumped when a change of sfx invalidates stored results."""
 
 _NOT_HASHED = {"store", "force", "profile"}
-_HASHED_IF_SET = {("estimator", "iterations_per_search"), ("planner", "strict_queue_ordering"),
-                  ("planner", "delay_rewiring"), ("planner", "pruning"),
-                  ("planner", "just_in_time_sampling"), ("scenario", "collision")}
-"""Settings added after results were stored: left out of the hash while null (their null
-is the behaviour before they existed), so adding them kept every stored key valid."""
+_HASHED_IF_SET: dict[tuple[str, str], object] = {
+    ("estimator", "iterations_per_search"): None, ("planner", "strict_queue_ordering"): None,
+    ("planner", "delay_rewiring"): None, ("planner", "pruning"): None,
+    ("planner", "just_in_time_sampling"): None, ("scenario", "collision"): None,
+    ("estimator", "block_fraction"): 0.0}
+"""Settings added after results were stored, with the value that is the behaviour before
+they existed: left out of the hash while they have it, so adding them kept every stored
+key valid."""
 _KEY = re.compile(r"[0-9a-f]{20}")
 
 
@@ -49,8 +52,8 @@ def config_dict(cfg: Any) -> dict[str, Any]:
 def config_key(cfg: Any) -> str:
     """Stable hash of everything in a run's config that can change its result."""
     d = {k: v for k, v in config_dict(cfg).items() if k not in _NOT_HASHED}
-    for group, key in _HASHED_IF_SET:
-        if isinstance(d.get(group), dict) and d[group].get(key, 0) is None:
+    for (group, key), before in _HASHED_IF_SET.items():
+        if isinstance(d.get(group), dict) and key in d[group] and d[group][key] == before:
             d[group] = {k: v for k, v in d[group].items() if k != key}
     d["_store_version"] = STORE_VERSION
     blob = json.dumps(d, sort_keys=True, separators=(",", ":"))

@@ -93,6 +93,17 @@ def test_null_iterations_per_search_keeps_the_stored_keys():
     assert config_key(set_) != config_key(cfg)
 
 
+def test_no_block_moves_keeps_the_stored_keys():
+    """``estimator.block_fraction`` 0 is the roadmap before the setting existed."""
+    cfg = compose(["estimator=roadmap"])
+    assert cfg.estimator.block_fraction == 0.0
+    d = config_dict(cfg)
+    del d["estimator"]["block_fraction"]
+    assert config_key(cfg) == config_key(d)
+    assert config_key(compose(["estimator=roadmap", "estimator.block_fraction=0.5"])) != \
+        config_key(cfg)
+
+
 @pytest.fixture(scope="module")
 def in_process(tmp_path_factory) -> dict[str, dict]:
     """The runs of every sweep made one by one in this process, by store key."""

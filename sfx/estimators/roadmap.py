@@ -44,6 +44,11 @@ class RoadmapEstimator:
         every neighbour found is at most s times as far as the true k-th nearest).
     local_fraction : fraction of the samples drawn about the current best path (before
         there is one: about the roadmap's nodes; 0: uniform only, plain informed PRM*).
+    block_fraction : fraction of the local samples that move only a block of 1 to n / 2
+        consecutive point groups of a model of n groups (band and mask points; cyclically),
+        the others held: in 3 n_b dimensions a move of every point at once raises the
+        springs' energy, a block move can lower a bottleneck (0: every group moves; models
+        of one group ignore it).
     sigma_min, sigma_max : range of the local samples' step (m, largest point move);
         null: the motion-checking resolution and a quarter of the bounds' position
         extent.
@@ -68,6 +73,7 @@ class RoadmapEstimator:
     k_max: int = ranged(64, low=1, high=4096)
     neighbour_slack: float = 2.0
     local_fraction: float = 0.5
+    block_fraction: float = 0.0
     sigma_min: float | None = None
     """Smallest local step (m); null: the motion-checking resolution."""
     sigma_max: float | None = None
@@ -94,6 +100,8 @@ class RoadmapEstimator:
                                 "a number >= 1"),
             "local_fraction": (isinstance(self.local_fraction, int | float)
                                and 0.0 <= self.local_fraction <= 1.0, "a fraction in [0, 1]"),
+            "block_fraction": (isinstance(self.block_fraction, int | float)
+                               and 0.0 <= self.block_fraction <= 1.0, "a fraction in [0, 1]"),
             "goal_samples": (whole(self.goal_samples), "an integer >= 1"),
             "sigma_min": (self.sigma_min is None or positive(self.sigma_min),
                           "null or a positive step in metres"),

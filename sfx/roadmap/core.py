@@ -132,7 +132,7 @@ def heap_push(keys, ids, n, k, i) -> int:
 @njit(cache=True)  # kernels as first-class functions: sfx.roadmap.kernels
 def draw(out, eout, n_draw, energy, eargs, with_energy, limit, up_hi, path, path_w, n_path,
          local_frac, sig_lo, sig_hi, st, ci, cf, lo, hi, bounded, jw, cnt, base, X,
-         n_nodes) -> int:
+         n_nodes, block_frac=0.0) -> int:
     """Draw ``n_draw`` samples; keep those in bounds with E < ``limit`` (J, absolute) in
     ``out``/``eout``; return how many (without ``with_energy``: every sample in bounds,
     its energy left to the caller).
@@ -144,6 +144,8 @@ def draw(out, eout, n_draw, energy, eargs, with_energy, limit, up_hi, path, path
     grows the roadmap into narrow passages as expansive-space planners do);
     the rest uniformly in the bounds (the coordinate the energy is linear in below
     ``up_hi``: direct sampling of the sublevel set where the energy allows it).
+    A fraction ``block_frac`` of the local samples (models of several point groups
+    only) moves a block of 1 to groups / 2 consecutive groups (cyclically), the rest held.
     ``base``: scratch of one state.
     """
     kept = 0
@@ -161,7 +163,12 @@ def draw(out, eout, n_draw, energy, eargs, with_energy, limit, up_hi, path, path
             else:  # no path yet: expand the roadmap about a random node
                 base[:] = X[int(rng_uniform(st) * n_nodes)]
             sigma = sig_lo * math.exp(rng_uniform(st) * math.log(sig_hi / sig_lo))
-            if not perturb(x, base, sigma, rng_uniform(st), st, ci, cf, jw, lo, hi, bounded):
+            g0, gn = 0, -1
+            if block_frac > 0.0 and ci[2] > 1 and rng_uniform(st) < block_frac:
+                gn = 1 + int(rng_uniform(st) * max(ci[2] // 2, 1))
+                g0 = int(rng_uniform(st) * ci[2])
+            if not perturb(x, base, sigma, rng_uniform(st), st, ci, cf, jw, lo, hi, bounded,
+                           g0, gn):
                 cnt[N_REJ_C] += 1
                 continue
         else:

@@ -206,13 +206,14 @@ def sample_uniform(out, st, ci, lo, hi, bounded, up_hi) -> None:
 
 
 @njit(cache=True)
-def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded) -> bool:
+def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded, g0=0, gn=-1) -> bool:
     """``base`` moved by about ``sigma`` (m, largest point move) into ``out``.
 
     Positions move by normal steps of ``sigma / sqrt(group_size)`` per coordinate, each
     group by ``coherent`` times one common step plus its own; the orientation turns
     about a random axis by a normal angle of ``sigma / R``; joints by ``sigma / max jw``.
-    Returns False when the state leaves the bounds.
+    With ``gn >= 0`` only the ``gn`` point groups from ``g0`` on (cyclically) move, the
+    rest of the state held (a block move). Returns False when the state leaves the bounds.
     """
     dim, qi, groups, gs = ci[0], ci[1], ci[2], ci[3]
     for k in range(dim):
@@ -222,6 +223,15 @@ def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded) -> bool
     for k in range(gs):
         common[k] = rng_normal(st) * step
     own = 1.0 - coherent
+    if gn >= 0:
+        for i in range(gn):
+            g = (g0 + i) % groups
+            for k in range(gs):
+                out[g * gs + k] += coherent * common[k] + own * rng_normal(st) * step
+        for k in range(dim):
+            if bounded[k] and not lo[k] <= out[k] <= hi[k]:
+                return False
+        return True
     for g in range(groups):
         for k in range(gs):
             out[g * gs + k] += coherent * common[k] + own * rng_normal(st) * step

@@ -256,7 +256,8 @@ def run_roadmap(problem: EscapeProblem, cfg: RoadmapEstimator, *,
             if max_samples is not None:
                 n = min(n, max_samples - drawn)
             local_path, local_w = best["local"]
-            X, E, m = rm.draw(n, local_path, local_w, cfg.local_fraction, sig_lo, sig_hi)
+            X, E, m = rm.draw(n, local_path, local_w, cfg.local_fraction, sig_lo, sig_hi,
+                              cfg.block_fraction)
             rm.add(X, E, ~rm.collide(X, m), m)
             if goals < 4 * cfg.goal_samples:
                 goals += _goal_states(problem, rm, rng, 1)

@@ -108,7 +108,8 @@ class Roadmap:
 
     # ------------------------------------------------------------------ one batch
     def draw(self, n: int, path: np.ndarray | None, path_w: np.ndarray | None,
-             local_frac: float, sig_lo: float, sig_hi: float) -> tuple[np.ndarray, np.ndarray, int]:
+             local_frac: float, sig_lo: float, sig_hi: float,
+             block_frac: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
         """``n`` samples, those in the sublevel set kept: (states, energies, count)."""
         cs, k = self.cs, self.kernels
         out, eout = np.empty((n, self.dim)), np.empty(n)
@@ -122,7 +123,7 @@ class Roadmap:
                  np.ascontiguousarray(path), np.ascontiguousarray(path_w, dtype=float),
                  len(path), float(local_frac), float(sig_lo), float(sig_hi), self.st,
                  cs.ci, cs.cf, cs.lo, cs.hi, cs.bounded, cs.jw, self.cnt, self._x,
-                 self.X, self.n)
+                 self.X, self.n, float(block_frac))
         if not with_energy and m:  # batched model.energy, then the sublevel set
             e = self.energies(out[:m])
             keep = np.flatnonzero(e < self.limit)

@@ -83,10 +83,14 @@ ROADMAP: tuple[Search, ...] = (
     Search("roadmap", "roadmap", "-"),
     Search("roadmap + seed + refine", "roadmap", "-", (SEED, "estimator.refine=0.5")),
     Search("roadmap + seed", "roadmap", "-", (SEED,)),
+    Search("roadmap + seed + blocks", "roadmap", "-", (SEED, "estimator.block_fraction=1.0")),
+    Search("roadmap + seed + half blocks", "roadmap", "-",
+           (SEED, "estimator.block_fraction=0.5")),
 )
 """The compiled bottleneck roadmap, where this checkout has it (plain; from the best
 certified seed path with half the samples lowering its bottleneck; from the seed path,
-every sample in the roadmap)."""
+every sample in the roadmap; the same with every local sample, or half of them, a block
+move of a few band or strap points)."""
 PROBE_FRAMES = {"mask": 43, "fish": 69, "band": 3}
 """The frame each scenario's calibration probe runs on (mask D, fish D, band n6)."""
 PHASES = {
@@ -101,6 +105,9 @@ PHASES = {
     "short_roadmap": ("key", (0,), 20.0, "roadmap"),
     "short_roadmap12": ("key", (1, 2), 20.0, ("roadmap + seed",)),
     "short_roadmap_frames": ("other", (0,), 10.0, ("roadmap + seed",)),
+    "short_blocks": ("key", (1, 2, 3), 15.0, ("roadmap + seed + blocks",)),
+    "short_half_blocks": ("key", (1, 2, 3), 15.0, ("roadmap + seed + half blocks",)),
+    "short_half_blocks_frames": ("other", (0,), 10.0, ("roadmap + seed + half blocks",)),
 }
 """Phase: (frames, seeds, idle-equivalent seconds per run, configurations: indices into
 :data:`CONFIGS`, None for all, ``"roadmap"`` for all of :data:`ROADMAP`, or a tuple of
@@ -196,7 +203,8 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
     an idle core gets its wall time as CPU time), per scenario and configuration.
 
     Each probe runs on :data:`PROBE_FRAMES` with 200 iterations, doubled until a run takes
-    ``probe_s`` CPU seconds, then with twice as many: the rate is the second run's extra
+    ``probe_s`` CPU seconds more than a run of 20 (the scene and the seed search, which
+    can take longer than ``probe_s`` themselves), then with twice as many: the rate is the second run's extra
     iterations over its extra CPU time (the scene, the seed search and compiling are
     paid by both), so that a budget of N seconds gives at least N seconds of search.
     Sublevel searches (conservative, binary) probe with 500 RRT
@@ -215,9 +223,10 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
                                          per_search=500))[0]
 
             probe(20)  # compiling (numba) and caches: paid once per process, not measured
+            base = probe(20)  # the scene and the seed search: paid by every run
             n = 200
             cpu = probe(n)
-            while cpu < probe_s and n < 2**22:
+            while cpu - base < probe_s and n < 2**22:
                 n *= 2
                 cpu = probe(n)
             cpu2 = probe(2 * n)  # the marginal rate: scene, seed search and compiling aside
@@ -266,17 +275,18 @@ def phase_runs(phase: str, calibration: dict, store: str = STORE,
 
 
 def run_phase(phase: str, calibration: dict, store: str = STORE, n_jobs: int = 2,
-              progress: bool = True) -> int:
+              progress: bool = True, scenarios: Sequence[str] = SCENARIOS) -> int:
     """Run one phase's searches (those already in the store are skipped); returns how
     many runs the phase has."""
     from sfx.bench.machine import commit
     from sfx.studies.runner import run_many
 
-    runs = phase_runs(phase, calibration, store)
+    runs = phase_runs(phase, calibration, store, scenarios)
     log.info("phase %s: %d runs", phase, len(runs))
     t0 = time.time()
     run_many([r[-1] for r in runs], n_jobs=n_jobs, progress=progress, desc=phase)
-    _log(store, {"phase": phase, "runs": len(runs), "commit": commit(),
+    _log(store, {"phase": phase, "scenarios": list(scenarios), "runs": len(runs),
+                 "commit": commit(),
                  "started": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t0)),
                  "wall_s": round(time.time() - t0, 1)})
     return len(runs)
@@ -500,6 +510,9 @@ def _label_of(r, labels: dict) -> str | None:
             continue
         if abs(float(est.get("refine", 0.0) or 0.0) - refine) > 1e-12:
             continue
+        blocks = next((float(e.split("=")[1]) for e in s.extra if "block_fraction=" in e), 0.0)
+        if abs(float(est.get("block_fraction", 0.0) or 0.0) - blocks) > 1e-12:
+            continue
         return label
     return None
 
@@ -573,6 +586,9 @@ def main(argv: list[str] | None = None) -> int:
                     default=["scripted", *(p for p in PHASES if not p.startswith("short"))],
                     help="phases to run, in order (default: scripted and the long ones; "
                          "short: scripted and every short_* phase)")
+    ap.add_argument("--scenarios", nargs="*", default=list(SCENARIOS), choices=SCENARIOS,
+                    help="the scenarios the phases run (default: all; the table keeps "
+                         "every stored run)")
     ap.add_argument("--store", default=str(REPO / STORE))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--no-progress", action="store_true")
@@ -584,14 +600,15 @@ def main(argv: list[str] | None = None) -> int:
     cal_file = DATA / "calibration.json"
     if a.command in ("calibrate", "all"):  # the configurations the phases run; resumes
         needed = {s.label: s for p in a.phases if p in PHASES for s in configs(PHASES[p][3])}
-        write_json(calibrate(searches=list(needed.values()) or None, path=cal_file), cal_file)
+        write_json(calibrate(a.scenarios, list(needed.values()) or None, path=cal_file),
+                   cal_file)
     if a.command in ("run", "all"):
         calibration = json.loads(cal_file.read_text())
         for phase in a.phases:
             if phase == "scripted":
-                run_scripted(a.store)
+                run_scripted(a.store, a.scenarios)
             else:
-                run_phase(phase, calibration, a.store, a.jobs, not a.no_progress)
+                run_phase(phase, calibration, a.store, a.jobs, not a.no_progress, a.scenarios)
             log.info("phase %s done", phase)
     if a.command in ("table", "all"):
         table = build_table(a.store)

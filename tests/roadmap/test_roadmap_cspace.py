@@ -17,6 +17,7 @@ from sfx.roadmap.cspace import (
     distance,
     interpolate,
     near_distance,
+    perturb,
     rng_normal,
     rng_state,
     rng_uniform,
@@ -86,3 +87,19 @@ def test_random_numbers_are_reproducible_and_uniform():
     z = np.array([rng_normal(a) for _ in range(20000)])
     assert z.mean() == pytest.approx(0.0, abs=0.03)
     assert z.std() == pytest.approx(1.0, abs=0.03)
+
+
+@pytest.mark.parametrize(("g0", "gn"), [(0, 1), (2, 3), (4, 3)])
+def test_a_block_move_moves_only_its_groups(problems, g0, gn):
+    """The band n5's points 2..4 (or 4, 0, 1: cyclically) move, the others are held."""
+    p = problems["band"]
+    cs = compiled_space(p.model, p.low, p.high)
+    x0 = np.array(p.start, dtype=float)
+    out = np.empty(cs.dim)
+    st = rng_state(3)
+    assert perturb(out, x0, 0.01, 0.3, st, cs.ci, cs.cf, cs.jw, cs.lo, cs.hi, cs.bounded,
+                   g0, gn)
+    moved = np.any((out != x0).reshape(-1, 3), axis=1)
+    want = np.zeros(len(moved), bool)
+    want[[(g0 + i) % len(moved) for i in range(gn)]] = True
+    assert np.array_equal(moved, want)

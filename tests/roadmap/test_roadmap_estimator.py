@@ -257,7 +257,7 @@ def test_dense_edges_pass_the_certificate_first_time():
 @pytest.mark.parametrize(("field", "value"), [
     ("samples_per_batch", 0), ("k_factor", 0.0), ("local_fraction", 1.5),
     ("neighbour_slack", 0.5), ("goal_samples", 0), ("sigma_min", -1.0), ("k_max", 2.5),
-    ("refine", 1.0), ("gamma", 0.1)])
+    ("refine", 1.0), ("gamma", 0.1), ("block_fraction", 1.5), ("block_fraction", -0.1)])
 def test_bad_settings_name_the_field(fixed_problem, field, value):
     with pytest.raises(InvalidConfig, match=f"estimator.{field}"):
         estimate("roadmap", fixed_problem, **{field: value})
@@ -311,3 +311,20 @@ def test_the_issue_command_is_bit_identical_and_close(tmp_path):
     budget.iterations=20000``, rerun with ``force=true``; within 1 % of the exact value."""
     a, _ = _twice_from_the_command_line(tmp_path, 20000, "scenario=hook", "frame=B")
     assert a["reference"] * (1 - 1e-6) <= a["escape_energy"] <= 1.01 * a["reference"]
+
+
+def test_block_moves_lower_the_mask_strap_at_d():
+    """Mask D (frame 43) from its seed path at 100 000 samples, seed 0: with every local
+    sample a block move (a few strap points moved, the rest held) the certified cost is
+    lower than with every point moved: 0.03088 J against 0.03569 J (the runs are
+    bit-identical for a seed and a sample budget; the best-known value is 0.0288 J)."""
+    scene = load_scene(compose(["scenario=mask"]).scenario, 43)
+    try:
+        e = {b: run_roadmap(scene.problem, RoadmapEstimator(seed_path=True, block_fraction=b),
+                            budget=_budget(100000), seed=0).result for b in (0.0, 1.0)}
+        assert e[0.0].certified
+        assert e[1.0].certified
+        assert e[1.0].escape_energy == pytest.approx(0.03088064281471, rel=1e-9)
+        assert e[0.0].escape_energy == pytest.approx(0.03569012287468742, rel=1e-9)
+    finally:
+        scene.close()
