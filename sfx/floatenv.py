@@ -24,9 +24,9 @@ and the pinned numpy and OpenBLAS give the same escape energy to the last bit an
 same number of validity checks.
 
 The variables act only on libraries loaded after them: in a process that imported numpy
-before sfx, :func:`describe` says what numpy runs (``numpy_dispatch``), and
-:func:`too_late` names what was already loaded. Child processes (papermill's kernels,
-joblib's workers) inherit them.
+before sfx, :func:`describe` says what numpy runs (``numpy_dispatch``) and :func:`pin`
+warns if that is AVX-512 code. Child processes (papermill's kernels, joblib's workers)
+inherit them.
 """
 
 from __future__ import annotations
@@ -41,8 +41,6 @@ NUMPY_AVX512 = "X86_V4 AVX512_ICL AVX512_SPR"
 """numpy 2.4's dispatch groups above x86-64-v3 (``numpy.show_runtime()``)."""
 
 OPENBLAS_CORE = "Haswell"
-
-_LIBRARIES = ("numpy", "scipy")
 
 
 def _cpu_flags() -> set[str]:
@@ -72,11 +70,6 @@ def settings() -> dict[str, str]:
     if x86 and {"avx2", "fma"} <= _cpu_flags():
         out["OPENBLAS_CORETYPE"] = OPENBLAS_CORE
     return out
-
-
-def too_late() -> list[str]:
-    """The libraries the variables act on that this process had loaded before :func:`pin`."""
-    return [m for m in _LIBRARIES if m in sys.modules]
 
 
 def pin() -> dict[str, str]:

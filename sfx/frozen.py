@@ -47,8 +47,8 @@ def frozen_escapes(problem: EscapeProblem, samples: int = FROZEN_SAMPLES,
     in a problem whose goal lies below the obstacles (``require_goal_below``). The rigid
     body (the links' capsules, the chain's mass at its centre of mass) gets the compiled
     bottleneck roadmap (:mod:`sfx.roadmap`, ``samples`` samples, once per seed of
-    ``seeds``: deterministic) in the same world, with bounds that keep the chain's base in the problem's and a goal
-    where the whole body is below the obstacles; its energy is the chain's less the
+    ``seeds``: deterministic) in the same world, with bounds that keep the chain's base
+    in the problem's and a goal where the whole body is below the obstacles; its energy is the chain's less the
     constant elastic energy of the held joints, so the cost is the same. The path is
     mapped back with the joints held (:meth:`~sfx.objects.Chain.unfreeze`; edges split to
     at most :data:`FROZEN_TURN_DEG`), carried straight into the goal slab and brought to
@@ -85,9 +85,10 @@ def frozen_escapes(problem: EscapeProblem, samples: int = FROZEN_SAMPLES,
     glo, ghi = np.asarray(problem.goal.low, float), np.asarray(problem.goal.high, float)
     if glo.shape != (3,) or not (np.all(low < high) and low[2] < top):
         return
+    start = np.r_[x0[:3] - quat_rotate(x0[3:7], offset), x0[3:7]]  # the body's centre of mass
     rigid = EscapeProblem(
-        model=body, collision=collision, low=low, high=high, start=np.r_[x0[:3] - quat_rotate(
-            x0[3:7], offset), x0[3:7]], goal=GoalRegion(low=tuple(low), high=(high[0], high[1], top)),
+        model=body, collision=collision, low=low, high=high, start=start,
+        goal=GoalRegion(low=tuple(low), high=(high[0], high[1], top)),
         resolution=problem.resolution, name=f"{problem.name} ({name})")
     if not rigid.valid_one(rigid.start):
         return

@@ -223,19 +223,12 @@ def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded, g0=0, g
     for k in range(gs):
         common[k] = rng_normal(st) * step
     own = 1.0 - coherent
-    if gn >= 0:
-        for i in range(gn):
-            g = (g0 + i) % groups
-            for k in range(gs):
-                out[g * gs + k] += coherent * common[k] + own * rng_normal(st) * step
-        for k in range(dim):
-            if bounded[k] and not lo[k] <= out[k] <= hi[k]:
-                return False
-        return True
-    for g in range(groups):
+    block = gn >= 0
+    for i in range(gn if block else groups):
+        g = (g0 + i) % groups
         for k in range(gs):
             out[g * gs + k] += coherent * common[k] + own * rng_normal(st) * step
-    if qi >= 0:
+    if qi >= 0 and not block:
         ax, ay, az = rng_normal(st), rng_normal(st), rng_normal(st)
         n = math.sqrt(ax * ax + ay * ay + az * az)
         ang = rng_normal(st) * sigma / max(cf[0], 1e-9)
@@ -251,7 +244,7 @@ def perturb(out, base, sigma, coherent, st, ci, cf, jw, lo, hi, bounded, g0=0, g
     wmax = 0.0
     for j in range(dim):
         wmax = max(wmax, jw[j])
-    if wmax > 0.0:
+    if wmax > 0.0 and not block:
         for j in range(dim):
             if jw[j] > 0.0:
                 out[j] += rng_normal(st) * sigma / wmax

@@ -204,8 +204,8 @@ def calibrate(scenarios: Sequence[str] = SCENARIOS, searches: Sequence[Search] |
 
     Each probe runs on :data:`PROBE_FRAMES` with 200 iterations, doubled until a run takes
     ``probe_s`` CPU seconds more than a run of 20 (the scene and the seed search, which
-    can take longer than ``probe_s`` themselves), then with twice as many: the rate is the second run's extra
-    iterations over its extra CPU time (the scene, the seed search and compiling are
+    can take longer than ``probe_s`` themselves), then with twice as many: the rate is
+    the second run's extra iterations over its extra CPU time (the scene, the seed search and compiling are
     paid by both), so that a budget of N seconds gives at least N seconds of search.
     Sublevel searches (conservative, binary) probe with 500 RRT
     iterations per search and then get as many per search as one second gives (the
@@ -504,17 +504,19 @@ def _label_of(r, labels: dict) -> str | None:
             continue
         if s.estimator in ("conservative", "binary") and est.get("planner") != s.planner:
             continue
-        want_seed = SEED in s.extra
-        refine = next((float(e.split("=")[1]) for e in s.extra if "refine=" in e), 0.0)
-        if bool(est.get("seed_path", False)) != want_seed:
+        if bool(est.get("seed_path", False)) != (SEED in s.extra):
             continue
-        if abs(float(est.get("refine", 0.0) or 0.0) - refine) > 1e-12:
-            continue
-        blocks = next((float(e.split("=")[1]) for e in s.extra if "block_fraction=" in e), 0.0)
-        if abs(float(est.get("block_fraction", 0.0) or 0.0) - blocks) > 1e-12:
+        if any(abs(float(est.get(k, 0.0) or 0.0) - _fraction(s, k)) > 1e-12
+               for k in ("refine", "block_fraction")):
             continue
         return label
     return None
+
+
+def _fraction(search: Search, key: str) -> float:
+    """The value a search sets ``estimator.<key>`` to (0 where it leaves it unset)."""
+    return next((float(e.split("=")[1]) for e in search.extra
+                 if e.startswith(f"estimator.{key}=")), 0.0)
 
 
 def _write_path(path: Path, x: np.ndarray) -> None:
